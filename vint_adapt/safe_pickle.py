@@ -13,6 +13,7 @@ Everything else (``os.system``, ``builtins.eval``, ``subprocess.Popen``, ...) ra
 
 from __future__ import annotations
 
+import _compat_pickle
 import codecs
 import collections
 import io
@@ -110,12 +111,16 @@ class RestrictedUnpickler(pickle.Unpickler):
         self._persistent = persistent_load
 
     def find_class(self, module: str, name: str) -> Any:  # noqa: D102 - pickle API
+        # protocol < 3 pickles carry Python 2 names (__builtin__.set); translate as pickle itself does
+        if (module, name) in _compat_pickle.NAME_MAPPING:
+            module, name = _compat_pickle.NAME_MAPPING[(module, name)]
+        module = _compat_pickle.IMPORT_MAPPING.get(module, module)
         key = (module, name)
         if key == ("copyreg", "_reconstructor"):
             return self._reconstructor
         if key in self._globals:
             return self._globals[key]
-        if module.startswith(self._stub_prefixes) and not name.startswith("_"):
+        if f"{module}.".startswith(self._stub_prefixes) and not name.startswith("_"):
             if key not in self._stubs:
                 self._stubs[key] = _stub_class(module, name)
             return self._stubs[key]
