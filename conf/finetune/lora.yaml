@@ -1,0 +1,4 @@
+# @package _global_
+# finetune=lora: combine LoRA on the backbone with any training recipe (e.g. task=gps_adapt finetune=lora).
+lora:
+  enabled: true

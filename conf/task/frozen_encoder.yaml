@@ -1,0 +1,17 @@
+# @package _global_
+# ViNT-FE: the pretrained visual encoders frozen, the Transformer and heads fine-tuned on image goals.
+task:
+  name: frozen_encoder
+  kind: train
+  goal: image
+  init: pretrained
+  freeze: [obs_encoder, goal_encoder]
+adapter:
+  name: image
+optim:
+  lr: 1e-4
+  schedule: constant
+  warmup_epochs: 0
+trainer:
+  max_epochs: 3
+  limit_val_batches: 10

@@ -1,0 +1,18 @@
+# @package _global_
+# GPS-goal adaptation (paper): replace the goal encoder with the latent+MLP GPS adapter and train the whole
+# model with cosine + warmup to 1e-4. Adapter only on a frozen backbone: task.freeze=[backbone].
+task:
+  name: gps_adapt
+  kind: train
+  goal: position
+  init: pretrained
+  freeze: []
+adapter:
+  name: gps
+optim:
+  lr: 1e-4
+  schedule: cosine
+  warmup_epochs: 0.5
+trainer:
+  max_epochs: 3
+  limit_val_batches: 10

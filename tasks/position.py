@@ -1,0 +1,66 @@
+"""Position (GPS) task: the goal is a future pose 1.25-1.75 s ahead, in the ego frame, normalised."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from vint_adapt.data.labels import goal_in_ego_frame
+from vint_adapt.data.sampling import GoalDraw, Sample, SamplingConfig, draw_window_goal
+from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.registry import register_task
+from vint_adapt.tasks.base import GoalContext, TaskSpec
+
+
+def _round_half_up(x: float) -> int:
+    return int(math.floor(x + 0.5))
+
+
+@register_task("position")
+class PositionTask(TaskSpec):
+    """Goal = ego-frame ``(x, y)`` of the pose ``min_horizon_s..max_horizon_s`` ahead, float32 ``[2]``.
+
+    Normalised like the waypoints (divided by ``metric_waypoint_spacing * waypoint_spacing``); no negatives.
+    """
+
+    name = "position"
+    default_adapter = "gps"
+    uses_negatives = False
+
+    def __init__(self, min_horizon_s: float = 1.25, max_horizon_s: float = 1.75) -> None:
+        if not 0 < min_horizon_s <= max_horizon_s:
+            raise ValueError(f"need 0 < min_horizon_s <= max_horizon_s, got {min_horizon_s}, {max_horizon_s}")
+        self.min_horizon_s = float(min_horizon_s)
+        self.max_horizon_s = float(max_horizon_s)
+
+    def window_frames(self, fps: float) -> tuple[int, int]:
+        """Goal-offset window in frames at ``fps``: ``(round(min_s * fps), round(max_s * fps))``, >= 1."""
+        lo = max(1, _round_half_up(self.min_horizon_s * fps))
+        return lo, max(lo, _round_half_up(self.max_horizon_s * fps))
+
+    def draw_goal(
+        self,
+        rng: np.random.Generator,
+        sample: Sample,
+        trajectories: Sequence[Trajectory],
+        goals_index: np.ndarray,
+        config: SamplingConfig,
+    ) -> GoalDraw:
+        """A positive goal uniform in the time window, clipped to the trajectory end."""
+        traj = trajectories[sample.traj_index]
+        lo, hi = self.window_frames(traj.fps)
+        return draw_window_goal(rng, sample, len(traj), lo, hi, config)
+
+    def training_goal(
+        self, draw: GoalDraw, trajectories: Sequence[Trajectory], goal_pos: np.ndarray
+    ) -> torch.Tensor:
+        """The normalised ego-frame goal position, float32 ``[2]``."""
+        return torch.as_tensor(np.asarray(goal_pos), dtype=torch.float32)
+
+    def eval_goal(self, ctx: GoalContext) -> torch.Tensor:
+        """The route goal point in the ego frame, normalised as in training, float32 ``[2]``."""
+        pos = goal_in_ego_frame(ctx.ego_position, ctx.ego_yaw, ctx.goal_position, ctx.normalizer)
+        return torch.as_tensor(pos, dtype=torch.float32)

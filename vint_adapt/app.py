@@ -1,0 +1,59 @@
+"""Dispatch a composed configuration to its job: collect, train (+ evaluate) or evaluate."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from vint_adapt.config import validate
+
+
+def run_dir() -> Path:
+    """This job's Hydra output directory."""
+    return Path(HydraConfig.get().runtime.output_dir)
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Run ``cfg.task`` and return its summary (also written as JSON into the run directory)."""
+    validate(cfg)
+    out = run_dir()
+    if cfg.task.kind == "collect":
+        summary = collect(cfg)
+    elif cfg.task.kind == "train":
+        from vint_adapt.train import run_training
+
+        summary = run_training(cfg, out)
+        if cfg.task.evaluate_after:
+            summary["evaluation"] = evaluate(cfg, checkpoint=summary["model_path"])
+    else:
+        summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    return summary
+
+
+def collect(cfg: DictConfig) -> dict[str, Any]:
+    """``task=collect``: drive ``data.hours`` in ``env`` into the shared dataset cache (or ``data.root``)."""
+    from vint_adapt.datasets import ensure_town_dataset, town_dataset_dir
+    from vint_adapt.sim.collect import collect_dataset
+    from vint_adapt.sim.towns import resolve_town_config
+
+    town = resolve_town_config(dict(cfg.env))
+    hours = cfg.data.hours if cfg.data.hours is not None else cfg.data.pool_hours
+    if cfg.data.root:
+        root = collect_dataset(town, Path(cfg.data.root), hours=hours, seed=cfg.data.collect_seed)
+    else:
+        root = ensure_town_dataset(cfg.paths.cache_dir, town, hours, cfg.data.collect_seed)
+        assert root == town_dataset_dir(cfg.paths.cache_dir, town.name, hours, cfg.data.collect_seed)
+    print(f"[vint_adapt] dataset ready: {root}")
+    return {"task": "collect", "town": town.name, "hours": hours, "dataset": str(root)}
+
+
+def evaluate(cfg: DictConfig, checkpoint: str | None) -> dict[str, Any]:
+    """Closed-loop evaluation of ``checkpoint`` (or the ``policy`` sanity policy) in ``env``."""
+    from vint_adapt.evaluation.runner import evaluate_from_config
+
+    return evaluate_from_config(cfg, checkpoint=checkpoint, out_dir=run_dir() / "eval")

@@ -1,0 +1,193 @@
+"""Structured (dataclass) schemas of the Hydra configuration.
+
+They are registered with Hydra's ConfigStore as ``vint_adapt_schema`` and merged under ``conf/config.yaml``,
+so a wrong type (``trainer.max_steps=abc``) or an unknown key fails at composition time with the key named.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+from hydra.core.config_store import ConfigStore
+
+TASK_KINDS = ("train", "collect", "evaluate")
+INIT_CHOICES = ("pretrained", "scratch")
+FREEZE_CHOICES = ("obs_encoder", "goal_encoder", "transformer", "heads", "backbone")
+SCHEDULES = ("cosine", "constant")
+POLICIES = ("checkpoint", "oracle", "straight")
+
+
+@dataclass
+class BackboneConfig:
+    """ViNT constructor arguments (official names) and the weights to start from."""
+
+    context_size: int = 5
+    len_traj_pred: int = 5
+    learn_angle: bool = True
+    obs_encoder: str = "efficientnet-b0"
+    obs_encoding_size: int = 512
+    late_fusion: bool = False
+    mha_num_attention_heads: int = 4
+    mha_num_attention_layers: int = 4
+    mha_ff_dim_factor: int = 4
+    # an official ViNT file, a vint_adapt model.pt, or null: with task.init=pretrained, null means "the
+    # cached output of the pretrain recipe" (made on demand when task.auto_pretrain is true)
+    checkpoint: Optional[str] = None
+    fast: bool = True  # swap in the numerically equivalent fast kernels (same keys, same outputs)
+
+
+@dataclass
+class AdapterConfig:
+    """The goal-modality adapter (registry name) and its builder keyword arguments."""
+
+    name: str = "image"
+    kwargs: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class LoraConfig:
+    """peft LoRA on the backbone (``enabled`` by the lora_finetune recipe or ``finetune=lora``)."""
+
+    enabled: bool = False
+    rank: int = 8
+    alpha: float = 16.0
+    dropout: float = 0.0
+    targets: Optional[List[str]] = None
+    conv: bool = False
+
+
+@dataclass
+class DataConfig:
+    """Which driving data to use and how ViNT samples are drawn from it."""
+
+    towns: List[str] = field(default_factory=list)  # env configs to read; empty = the selected env
+    root: Optional[str] = None  # an existing official-layout dataset instead of collected towns
+    metric_waypoint_spacing: Optional[float] = None  # required for users' datasets without our metadata
+    pool_hours: float = 0.1  # size of each collected town dataset (cached, shared by all runs)
+    hours: Optional[float] = None  # use this much of it (whole trajectories); null = all
+    fraction: Optional[float] = None  # or this fraction of the trajectories
+    collect_seed: int = 0
+    batch_size: int = 16
+    num_workers: int = 0
+    waypoint_spacing: int = 1
+    min_dist_cat: int = 0
+    max_dist_cat: int = 20
+    min_action_distance: int = 0
+    max_action_distance: int = 10
+    end_slack: int = 0
+    image_size: List[int] = field(default_factory=lambda: [64, 85])
+
+
+@dataclass
+class OptimConfig:
+    """AdamW with an optional linear warmup and cosine decay (the paper's recipes)."""
+
+    lr: float = 5e-4
+    weight_decay: float = 0.01
+    schedule: str = "cosine"
+    warmup_epochs: float = 4.0
+    min_lr_ratio: float = 0.0
+
+
+@dataclass
+class TaskConfig:
+    """A run recipe: what kind of job, which goal modality, what is initialised and frozen."""
+
+    name: str = "gps_adapt"
+    kind: str = "train"
+    goal: str = "position"  # task-spec registry name: image | position | routing | your own
+    init: str = "pretrained"
+    freeze: List[str] = field(default_factory=list)
+    auto_pretrain: bool = True  # make the pretrain backbone on demand when none is configured
+    evaluate_after: bool = True
+    resume: Optional[str] = None  # a Lightning .ckpt to resume from, or "auto" (last.ckpt of this run dir)
+
+
+@dataclass
+class EvalConfig:
+    """Closed-loop evaluation."""
+
+    episodes: int = 5
+    seed: int = 1000
+    max_steps: int = 240
+    route_length: float = 150.0
+    pictures: bool = True
+
+
+@dataclass
+class TrainerConfig:
+    """Passed through to ``lightning.pytorch.Trainer`` (any Trainer argument may be added with ``+``)."""
+
+    max_epochs: int = 5
+    max_steps: int = -1
+    accelerator: str = "auto"
+    devices: Any = 1
+    num_nodes: int = 1
+    strategy: str = "auto"
+    precision: str = "32-true"
+    log_every_n_steps: int = 10
+    val_check_interval: Optional[float] = None
+    limit_val_batches: Optional[float] = None
+    gradient_clip_val: Optional[float] = None
+    deterministic: bool = False
+    enable_progress_bar: bool = True
+
+
+@dataclass
+class LoggerConfig:
+    """CSV is always written; wandb runs offline by default (``wandb sync`` later)."""
+
+    wandb: bool = True
+    wandb_mode: str = "offline"
+    project: str = "vint_adapt"
+
+
+@dataclass
+class PathsConfig:
+    """Where shared caches live (datasets, frame caches, pretrained backbones)."""
+
+    cache_dir: str = "${oc.env:VINT_ADAPT_CACHE,${hydra:runtime.cwd}/.cache}"
+
+
+@dataclass
+class Config:
+    """The whole run configuration."""
+
+    task: TaskConfig = field(default_factory=TaskConfig)
+    backbone: BackboneConfig = field(default_factory=BackboneConfig)
+    adapter: AdapterConfig = field(default_factory=AdapterConfig)
+    lora: LoraConfig = field(default_factory=LoraConfig)
+    data: DataConfig = field(default_factory=DataConfig)
+    optim: OptimConfig = field(default_factory=OptimConfig)
+    trainer: TrainerConfig = field(default_factory=TrainerConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    paths: PathsConfig = field(default_factory=PathsConfig)
+    env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
+    checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
+    policy: str = "checkpoint"  # task=evaluate: checkpoint | oracle | straight
+    seed: int = 0
+
+
+def register_configs() -> None:
+    """Register the schema with Hydra (idempotent)."""
+    ConfigStore.instance().store(name="vint_adapt_schema", node=Config)
+
+
+def check_choice(value: str, choices: tuple[str, ...], key: str) -> None:
+    """Fail with a message naming ``key`` and the valid choices when ``value`` is not one of them."""
+    if value not in choices:
+        raise ValueError(f"config key '{key}' = {value!r} is not one of: {', '.join(choices)}")
+
+
+def validate(cfg: Any) -> None:
+    """Check the enumerated keys the schema types cannot express."""
+    check_choice(cfg.task.kind, TASK_KINDS, "task.kind")
+    check_choice(cfg.task.init, INIT_CHOICES, "task.init")
+    check_choice(cfg.optim.schedule, SCHEDULES, "optim.schedule")
+    check_choice(cfg.policy, POLICIES, "policy")
+    for item in cfg.task.freeze:
+        check_choice(item, FREEZE_CHOICES, "task.freeze")
+    if cfg.data.hours is not None and cfg.data.fraction is not None:
+        raise ValueError("set at most one of data.hours and data.fraction")

@@ -1,0 +1,122 @@
+"""ViNT training dataset over in-memory trajectories, with the goal modality given by a task spec."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from vint_adapt.data.labels import action_labels
+from vint_adapt.data.sampling import (
+    SamplingConfig,
+    action_mask,
+    build_goals_index,
+    build_samples_index,
+    sample_rng,
+)
+from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.data.transforms import frames_to_channels
+
+if TYPE_CHECKING:
+    from vint_adapt.tasks.base import TaskSpec
+
+
+class ViNTDataset(Dataset):
+    """Official ViNT samples over ``trajectories``; the ``task`` spec draws the goal and builds ``goal``.
+
+    Items are dicts: ``obs`` uint8 ``[3(P+1), H, W]`` (context frames oldest→current, spaced by
+    ``waypoint_spacing``), ``goal`` (task-defined), ``dist_label`` float32 scalar, ``actions`` float32
+    ``[H, 4]`` (``[H, 2]`` without ``learn_angle``), ``action_mask`` float32 0/1, ``goal_pos`` float32
+    ``[2]`` (zeros for negatives: the official value there is a meaningless current-trajectory pose).
+
+    Draws depend only on ``(seed, epoch, index)``. The epoch sits in shared memory, so
+    :meth:`set_epoch` reaches DataLoader workers, persistent ones included.
+    """
+
+    def __init__(
+        self,
+        trajectories: Sequence[Trajectory],
+        task: "TaskSpec",
+        *,
+        context_size: int = 5,
+        len_traj_pred: int = 5,
+        waypoint_spacing: int = 1,
+        min_dist_cat: int = 0,
+        max_dist_cat: int = 20,
+        min_action_distance: int = 0,
+        max_action_distance: int = 10,
+        end_slack: int = 0,
+        learn_angle: bool = True,
+        normalize: bool = True,
+        seed: int = 0,
+    ) -> None:
+        self.trajectories = list(trajectories)
+        self.task = task
+        self.config = SamplingConfig(
+            context_size=context_size,
+            len_traj_pred=len_traj_pred,
+            waypoint_spacing=waypoint_spacing,
+            min_dist_cat=min_dist_cat,
+            max_dist_cat=max_dist_cat,
+            min_action_distance=min_action_distance,
+            max_action_distance=max_action_distance,
+            end_slack=end_slack,
+        )
+        self.learn_angle = learn_angle
+        self.normalize = normalize
+        self.seed = int(seed)
+        lengths = [len(t) for t in self.trajectories]
+        self.samples = build_samples_index(lengths, self.config)
+        self.goals_index = build_goals_index(lengths)
+        self._epoch = torch.zeros((), dtype=torch.int64).share_memory_()
+
+    @property
+    def epoch(self) -> int:
+        """The epoch the per-sample generators are derived from."""
+        return int(self._epoch.item())
+
+    def set_epoch(self, epoch: int) -> None:
+        """Select the epoch for goal draws (call before each epoch, e.g. from a Lightning hook)."""
+        self._epoch.fill_(int(epoch))
+
+    def __len__(self) -> int:
+        return len(self.samples)
+
+    def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        sample = self.samples[index]
+        cfg = self.config
+        traj = self.trajectories[sample.traj_index]
+        rng = sample_rng(self.seed, self.epoch, index)
+        draw = self.task.draw_goal(rng, sample, self.trajectories, self.goals_index, cfg)
+
+        spacing = cfg.waypoint_spacing
+        context_times = np.arange(
+            sample.curr_time - cfg.context_size * spacing, sample.curr_time + 1, spacing
+        )
+        obs = frames_to_channels(traj.frames[context_times])
+
+        actions, goal_pos = action_labels(
+            traj.position,
+            traj.yaw,
+            sample.curr_time,
+            draw.goal_time,
+            cfg.len_traj_pred,
+            spacing,
+            traj.metric_waypoint_spacing,
+            learn_angle=self.learn_angle,
+            normalize=self.normalize,
+        )
+        if draw.negative:
+            goal_pos = np.zeros(2)
+        goal = self.task.training_goal(draw, self.trajectories, goal_pos)
+
+        return {
+            "obs": obs,
+            "goal": goal,
+            "dist_label": torch.tensor(float(draw.distance), dtype=torch.float32),
+            "actions": torch.as_tensor(actions, dtype=torch.float32),
+            "action_mask": torch.tensor(float(action_mask(draw, cfg)), dtype=torch.float32),
+            "goal_pos": torch.as_tensor(goal_pos, dtype=torch.float32),
+        }

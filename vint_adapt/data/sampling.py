@@ -1,0 +1,140 @@
+"""Official ViNT sample index, goal sampling and action mask (visualnav-transformer @ dca7981).
+
+Index facts reproduced from ``ViNT_Dataset._build_index``: a sample exists for every
+``curr_time in [context_size * spacing, T - end_slack - len_traj_pred * spacing)``, with
+``max_goal_dist = min(max_dist_cat * spacing, T - curr_time - 1)`` frames; the goals index lists every
+frame of every trajectory of the split (negatives are drawn from it, so they may come from the same
+trajectory, as officially).
+
+Randomness is never global: every draw uses a generator derived from ``(seed, epoch, index)``, so a
+sample is the same in any worker, in any order, and after resuming.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    """Index and goal-sampling parameters (names and defaults of the released ``vint.yaml``).
+
+    ``min_action_distance`` / ``max_action_distance`` are *exclusive* bounds, as in the official mask
+    ``min < distance < max``: the defaults 0 and 10 mask in distances 1..9.
+    """
+
+    context_size: int = 5
+    len_traj_pred: int = 5
+    waypoint_spacing: int = 1
+    min_dist_cat: int = 0
+    max_dist_cat: int = 20
+    min_action_distance: int = 0
+    max_action_distance: int = 10
+    end_slack: int = 0
+
+    def __post_init__(self) -> None:
+        if self.waypoint_spacing < 1 or self.len_traj_pred < 1 or self.context_size < 0:
+            raise ValueError("waypoint_spacing and len_traj_pred must be >= 1, context_size >= 0")
+        if self.max_dist_cat < self.min_dist_cat:
+            raise ValueError("max_dist_cat must be >= min_dist_cat")
+
+    @property
+    def effective_max_dist_cat(self) -> int:
+        """Largest distance category: the last of ``range(min, max + 1, spacing)`` as officially."""
+        return list(range(self.min_dist_cat, self.max_dist_cat + 1, self.waypoint_spacing))[-1]
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One entry of the samples index: trajectory, current frame, furthest goal offset in frames."""
+
+    traj_index: int
+    curr_time: int
+    max_goal_dist: int
+
+
+@dataclass(frozen=True)
+class GoalDraw:
+    """A drawn goal: where it is, whether it is a negative, and its distance label in waypoint steps."""
+
+    traj_index: int
+    goal_time: int
+    negative: bool
+    distance: int
+
+
+def build_samples_index(traj_lengths: Sequence[int], config: SamplingConfig) -> list[Sample]:
+    """Samples index over trajectories of the given lengths (official ``samples_index``)."""
+    spacing = config.waypoint_spacing
+    max_frames = config.effective_max_dist_cat * spacing
+    samples = []
+    for traj_index, length in enumerate(traj_lengths):
+        begin = config.context_size * spacing
+        end = length - config.end_slack - config.len_traj_pred * spacing
+        for curr_time in range(begin, end):
+            samples.append(Sample(traj_index, curr_time, min(max_frames, length - curr_time - 1)))
+    return samples
+
+
+def build_goals_index(traj_lengths: Sequence[int]) -> np.ndarray:
+    """Goals index ``int64 [N, 2]`` of ``(traj_index, frame)`` for every frame of the split."""
+    if not traj_lengths:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.concatenate(
+        [np.stack([np.full(n, i), np.arange(n)], axis=1) for i, n in enumerate(traj_lengths)]
+    ).astype(np.int64)
+
+
+def sample_rng(seed: int, epoch: int, index: int) -> np.random.Generator:
+    """Independent generator for sample ``index`` of ``epoch``: reproducible across workers and resumes."""
+    return np.random.default_rng([int(seed), int(epoch), int(index)])
+
+
+def draw_negative(rng: np.random.Generator, goals_index: np.ndarray, config: SamplingConfig) -> GoalDraw:
+    """A negative goal: a uniformly random frame of the split, labelled with the largest distance."""
+    traj_index, goal_time = goals_index[rng.integers(0, len(goals_index))]
+    return GoalDraw(int(traj_index), int(goal_time), True, config.effective_max_dist_cat)
+
+
+def draw_image_goal(
+    rng: np.random.Generator, sample: Sample, goals_index: np.ndarray, config: SamplingConfig
+) -> GoalDraw:
+    """Official image-goal draw: offset uniform over ``0..max_goal_dist``; offset 0 is a negative.
+
+    Offsets count waypoint steps. The official code draws ``0..max_goal_dist`` *frames* and multiplies
+    by the spacing, which overruns the trajectory for ``waypoint_spacing > 1``; here the range is
+    ``0..max_goal_dist // spacing`` steps, identical for the released spacing of 1.
+    """
+    steps = rng.integers(0, sample.max_goal_dist // config.waypoint_spacing + 1)
+    if steps == 0:
+        return draw_negative(rng, goals_index, config)
+    goal_time = sample.curr_time + int(steps) * config.waypoint_spacing
+    return GoalDraw(sample.traj_index, goal_time, False, int(steps))
+
+
+def draw_window_goal(
+    rng: np.random.Generator, sample: Sample, traj_len: int, min_frames: int, max_frames: int,
+    config: SamplingConfig,
+) -> GoalDraw:
+    """Positive goal ``min_frames..max_frames`` frames ahead (uniform), clipped to the trajectory end.
+
+    The distance label is the offset in waypoint steps (floored).
+    """
+    if not 1 <= min_frames <= max_frames:
+        raise ValueError(f"need 1 <= min_frames <= max_frames, got {min_frames}, {max_frames}")
+    room = traj_len - 1 - sample.curr_time
+    if room < 1:
+        raise ValueError(f"no future frame after {sample.curr_time} in a trajectory of {traj_len}")
+    offset = min(int(rng.integers(min_frames, max_frames + 1)), room)
+    return GoalDraw(sample.traj_index, sample.curr_time + offset, False, offset // config.waypoint_spacing)
+
+
+def action_mask(draw: GoalDraw, config: SamplingConfig) -> bool:
+    """Official action mask: ``min_action_distance < distance < max_action_distance`` and not negative."""
+    return (
+        not draw.negative
+        and config.min_action_distance < draw.distance < config.max_action_distance
+    )

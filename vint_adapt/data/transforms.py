@@ -1,0 +1,36 @@
+"""Batch-side image transforms (frames stay uint8 in the dataset and are normalised on the device)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+IMAGENET_MEAN = (0.485, 0.456, 0.406)
+IMAGENET_STD = (0.229, 0.224, 0.225)
+
+
+def normalize_frames(x: torch.Tensor) -> torch.Tensor:
+    """ImageNet-normalise stacked RGB frames ``[..., 3k, H, W]`` (uint8 0..255 or float 0..1).
+
+    Each group of 3 channels is one frame; the result is float32 on ``x``'s device.
+    """
+    if x.dim() < 3 or x.shape[-3] % 3 != 0:
+        raise ValueError(f"expected [..., 3k, H, W] frames, got shape {tuple(x.shape)}")
+    frames = x.shape[-3] // 3
+    if x.dtype == torch.uint8:
+        x = x.to(torch.float32) / 255.0
+    else:
+        x = x.to(torch.float32)
+    mean = torch.tensor(IMAGENET_MEAN, dtype=torch.float32, device=x.device).repeat(frames)
+    std = torch.tensor(IMAGENET_STD, dtype=torch.float32, device=x.device).repeat(frames)
+    return (x - mean[:, None, None]) / std[:, None, None]
+
+
+def frames_to_channels(frames: np.ndarray) -> torch.Tensor:
+    """Stack uint8 frames ``[k, H, W, 3]`` (oldest first) into a uint8 tensor ``[3k, H, W]``."""
+    frames = np.asarray(frames)
+    if frames.ndim != 4 or frames.shape[-1] != 3 or frames.dtype != np.uint8:
+        raise ValueError(f"expected uint8 [k, H, W, 3] frames, got {frames.dtype} {frames.shape}")
+    k, h, w, _ = frames.shape
+    chw = np.ascontiguousarray(frames.transpose(0, 3, 1, 2)).reshape(3 * k, h, w)
+    return torch.from_numpy(chw)

@@ -1,0 +1,93 @@
+"""Where a run's driving data comes from: cached town collections, sub-sampled for data-size sweeps."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from vint_adapt.data.trajectory import Trajectory
+
+log = logging.getLogger(__name__)
+
+
+def town_dataset_dir(cache_dir: str | Path, town_name: str, hours: float, seed: int) -> Path:
+    """The cache folder of a collected town dataset (one per town, size and seed)."""
+    return Path(cache_dir) / "datasets" / f"{town_name}_{hours:g}h_seed{seed}"
+
+
+def ensure_town_dataset(cache_dir: str | Path, town: Any, hours: float, seed: int, progress: bool = True) -> Path:
+    """Return the town's dataset folder, collecting it first (with a message) when it is not cached."""
+    from vint_adapt.sim.collect import collect_dataset
+    from vint_adapt.sim.towns import resolve_town_config
+
+    town = resolve_town_config(town)
+    root = town_dataset_dir(cache_dir, town.name, hours, seed)
+    if not (root / "train" / "traj_names.txt").is_file():
+        log.info("no cached dataset for town '%s' (%g h, seed %d): collecting it into %s", town.name, hours, seed, root)
+        print(f"[vint_adapt] collecting {hours:g} h of driving in town '{town.name}' into {root} (cached)")
+        collect_dataset(town, root, hours=hours, seed=seed, progress=progress)
+    return root
+
+
+def subsample(trajectories: Sequence[Trajectory], hours: float | None, fraction: float | None, seed: int) -> list[Trajectory]:
+    """Keep whole trajectories, in a fixed seeded order, until ``hours`` of frames (or ``fraction``) is reached.
+
+    Smaller selections are prefixes of larger ones, so a data-size sweep uses nested subsets.
+    """
+    trajectories = list(trajectories)
+    if hours is None and fraction is None:
+        return trajectories
+    order = np.random.default_rng(seed).permutation(len(trajectories))
+    if fraction is not None:
+        if not 0 < fraction <= 1:
+            raise ValueError(f"data.fraction must be in (0, 1], got {fraction}")
+        keep = max(1, int(round(fraction * len(trajectories))))
+        return [trajectories[i] for i in order[:keep]]
+    available = sum(len(t) / t.fps for t in trajectories) / 3600.0
+    if hours <= 0:
+        raise ValueError(f"data.hours must be positive, got {hours}")
+    if hours > available * 1.0001:
+        raise ValueError(
+            f"data.hours={hours:g} asks for more driving than the dataset holds ({available:.4g} h); "
+            "raise data.pool_hours (a larger collection) or lower data.hours"
+        )
+    chosen, total = [], 0.0
+    for i in order:
+        if total >= hours * 3600.0:
+            break
+        chosen.append(trajectories[i])
+        total += len(trajectories[i]) / trajectories[i].fps
+    return chosen
+
+
+def hours_of(trajectories: Sequence[Trajectory]) -> float:
+    """Total driving time of ``trajectories`` in hours."""
+    return float(sum(len(t) / t.fps for t in trajectories) / 3600.0)
+
+
+def load_run_data(cfg: Any) -> tuple[list[Trajectory], list[Trajectory], list[str]]:
+    """Train and validation trajectories for a training run, plus the dataset folders they came from."""
+    from vint_adapt.data.format import load_dataset
+
+    image_size = tuple(cfg.data.image_size)
+    cache = Path(cfg.paths.cache_dir)
+    if cfg.data.root:
+        roots = [Path(cfg.data.root)]
+    else:
+        towns = list(cfg.data.towns) or [cfg.env]
+        roots = [
+            ensure_town_dataset(cache, town, cfg.data.pool_hours, cfg.data.collect_seed) for town in towns
+        ]
+    train, val = [], []
+    for root in roots:
+        kwargs = dict(
+            metric_waypoint_spacing=cfg.data.metric_waypoint_spacing, image_size=image_size,
+            cache_dir=cache / "frames",
+        )
+        train.extend(load_dataset(root, split="train", **kwargs))
+        val.extend(load_dataset(root, split="test", **kwargs))
+    train = subsample(train, cfg.data.hours, cfg.data.fraction, cfg.seed)
+    return train, val, [str(r) for r in roots]

@@ -1,0 +1,208 @@
+"""The training job behind every training recipe (pretrain, image_finetune, frozen_encoder, scratch, ...)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import time
+from pathlib import Path
+from typing import Any
+
+import lightning.pytorch as pl
+import torch
+from lightning.pytorch.callbacks import ModelCheckpoint
+from lightning.pytorch.loggers import CSVLogger
+from omegaconf import DictConfig, OmegaConf
+
+from vint_adapt.datasets import hours_of, load_run_data
+from vint_adapt.model.vint import ViNT
+from vint_adapt.registry import get_task
+from vint_adapt.training.build import (
+    architecture,
+    build_goal_encoder,
+    count_parameters,
+    freeze,
+    load_weights,
+    save_model,
+    save_trained_parts,
+)
+from vint_adapt.training.datamodule import ViNTDataModule
+from vint_adapt.training.module import ViNTModule
+
+log = logging.getLogger(__name__)
+
+MODEL_FILE = "model.pt"
+TRAINED_PARTS_FILE = "trained_parts.pt"
+
+
+def pretrained_backbone(cfg: DictConfig) -> str:
+    """The backbone file a ``task.init=pretrained`` run starts from.
+
+    ``backbone.checkpoint`` when set; otherwise the cached output of the ``pretrain`` recipe for this
+    architecture, made now when ``task.auto_pretrain`` (else a message names the command that makes it).
+    """
+    if cfg.backbone.checkpoint:
+        return str(cfg.backbone.checkpoint)
+    from hydra import compose
+
+    overrides = ["task=pretrain"] + [
+        f"backbone.{key}={value}" for key, value in architecture(cfg.backbone).items()
+    ] + [f"paths.cache_dir={cfg.paths.cache_dir}"]
+    pre_cfg = compose(config_name="config", overrides=overrides)
+    key = pretrain_key(pre_cfg)
+    out_dir = Path(cfg.paths.cache_dir) / "backbones" / f"pretrain-{key}"
+    path = out_dir / MODEL_FILE
+    if path.is_file():
+        print(f"[vint_adapt] using cached pretrained backbone {path}")
+        return str(path)
+    command = "python -m vint_adapt task=pretrain " + " ".join(overrides[1:])
+    if not cfg.task.auto_pretrain:
+        raise FileNotFoundError(
+            f"task '{cfg.task.name}' needs a pretrained backbone and none is configured. Set "
+            f"backbone.checkpoint=<official vint.pth or model.pt>, or make one with:\n  {command}\n"
+            f"(or allow task.auto_pretrain=true to make it now into {out_dir})"
+        )
+    print(f"[vint_adapt] no pretrained backbone configured: running the pretrain recipe now ({command}); "
+          f"the result is cached in {out_dir}")
+    result = run_training(pre_cfg, out_dir)
+    return result["model_path"]
+
+
+def pretrain_key(pre_cfg: DictConfig) -> str:
+    """A short hash of everything that determines the pretrain recipe's result."""
+    relevant = {k: OmegaConf.to_container(pre_cfg[k], resolve=True) for k in ("backbone", "data", "optim", "trainer")}
+    relevant["env"] = OmegaConf.to_container(pre_cfg.env, resolve=True) if pre_cfg.env is not None else None
+    relevant["seed"] = pre_cfg.seed
+    relevant["backbone"].pop("fast", None)
+    return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def goal_spec(cfg: DictConfig) -> dict[str, Any]:
+    """The goal adapter name and kwargs (``adapter.name``, defaulting to the task spec's adapter)."""
+    return {"name": cfg.adapter.name, "kwargs": OmegaConf.to_container(cfg.adapter.kwargs, resolve=True)}
+
+
+def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, Any], str | None]:
+    """(trainable module, underlying ViNT, goal spec, base checkpoint) for a training run."""
+    model = ViNT(**architecture(cfg.backbone))
+    base = None
+    if cfg.task.init == "pretrained":
+        base = pretrained_backbone(cfg)
+        missing, unexpected = load_weights(model, base, strict=False)
+        if missing or unexpected:
+            log.warning("loading %s: missing keys %s, unexpected keys %s", base, missing, unexpected)
+    spec = goal_spec(cfg)
+    if spec["name"] != "image":
+        model.set_goal_encoder(build_goal_encoder(spec["name"], spec["kwargs"], model))
+    freeze(model, cfg.task.freeze)
+    trainable: torch.nn.Module = model
+    if cfg.lora.enabled:
+        from vint_adapt.lora import LoraSettings, apply_lora
+
+        settings = LoraSettings(
+            rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
+            targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
+        )
+        trainable = apply_lora(model, settings)
+        if spec["name"] != "image":  # a new goal adapter always trains
+            for param in model.goal_encoder.parameters():
+                param.requires_grad_(True)
+    if cfg.backbone.fast:
+        from vint_adapt.model.fast import optimize_for_speed
+
+        optimize_for_speed(model)
+    return trainable, model, spec, base
+
+
+def make_trainer(cfg: DictConfig, run_dir: Path) -> tuple[pl.Trainer, ModelCheckpoint]:
+    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging and best/last checkpoints."""
+    checkpoint = ModelCheckpoint(
+        dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}", monitor="val_total_loss",
+        mode="min", save_top_k=1, save_last=True,
+    )
+    loggers: list[Any] = [CSVLogger(save_dir=str(run_dir), name="csv", version="")]
+    if cfg.logger.wandb:
+        from lightning.pytorch.loggers import WandbLogger
+
+        loggers.append(WandbLogger(
+            project=cfg.logger.project, save_dir=str(run_dir), offline=cfg.logger.wandb_mode == "offline",
+            name=f"{cfg.task.name}-{run_dir.name}", config=OmegaConf.to_container(cfg, resolve=True),
+        ))
+    trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items() if v is not None}
+    trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=[checkpoint], **trainer_kwargs)
+    return trainer, checkpoint
+
+
+def resume_path(cfg: DictConfig, run_dir: Path) -> str | None:
+    """The checkpoint to resume from: ``task.resume`` (a file, or ``auto`` = this run's last.ckpt)."""
+    if not cfg.task.resume:
+        return None
+    if cfg.task.resume == "auto":
+        last = run_dir / "checkpoints" / "last.ckpt"
+        return str(last) if last.is_file() else None
+    if not Path(cfg.task.resume).is_file():
+        raise FileNotFoundError(f"task.resume: no checkpoint at {cfg.task.resume}")
+    return str(cfg.task.resume)
+
+
+def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Train as the recipe says; write checkpoints, CSV metrics and ``model.pt``; return a summary."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "resolved_config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    pl.seed_everything(cfg.seed, workers=True, verbose=False)
+    task = get_task(cfg.task.goal)()
+    trainable, model, spec, base = build_run_model(cfg)
+    train, val, roots = load_run_data(cfg)
+    sampling = dict(
+        context_size=cfg.backbone.context_size, len_traj_pred=cfg.backbone.len_traj_pred,
+        waypoint_spacing=cfg.data.waypoint_spacing, min_dist_cat=cfg.data.min_dist_cat,
+        max_dist_cat=cfg.data.max_dist_cat, min_action_distance=cfg.data.min_action_distance,
+        max_action_distance=cfg.data.max_action_distance, end_slack=cfg.data.end_slack,
+        learn_angle=cfg.backbone.learn_angle,
+    )
+    datamodule = ViNTDataModule(train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed)
+    module = ViNTModule(
+        trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
+        schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
+        seed=cfg.seed,
+    )
+    n_trainable, n_total = count_parameters(model)
+    print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "
+          f"({100 * n_trainable / max(1, n_total):.2f} %); {len(train)} train trajectories "
+          f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
+    trainer, checkpoint = make_trainer(cfg, run_dir)
+    for logger in trainer.loggers:
+        logger.log_hyperparams({"trainable_params": n_trainable, "total_params": n_total,
+                                "train_hours": hours_of(train)})
+    started = time.time()
+    try:
+        trainer.fit(module, datamodule=datamodule, ckpt_path=resume_path(cfg, run_dir))
+    finally:
+        if cfg.logger.wandb:
+            import wandb
+
+            wandb.finish()
+    train_seconds = time.time() - started
+    merged = model
+    if cfg.lora.enabled:
+        from vint_adapt.lora import merge_lora, save_lora
+
+        save_lora(trainable, run_dir / "lora_adapter", base_checkpoint=base)
+        merged = merge_lora(trainable)
+    meta = dict(task=cfg.task.name, goal=cfg.task.goal, waypoint_spacing=cfg.data.waypoint_spacing,
+                metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps))
+    model_path = save_model(run_dir / MODEL_FILE, merged, spec, **meta)
+    if base and not cfg.lora.enabled:
+        save_trained_parts(run_dir / TRAINED_PARTS_FILE, model, spec, base=base, **meta)
+    summary = {
+        "task": cfg.task.name, "goal": cfg.task.goal, "adapter": spec["name"], "freeze": list(cfg.task.freeze),
+        "lora": bool(cfg.lora.enabled), "train_hours": hours_of(train), "train_trajectories": len(train),
+        "seed": cfg.seed, "trainable_params": n_trainable, "total_params": n_total,
+        "train_seconds": train_seconds, "global_steps": trainer.global_step, "datasets": roots,
+        "model_path": str(model_path), "best_checkpoint": checkpoint.best_model_path,
+        "metrics": {k: float(v) for k, v in trainer.callback_metrics.items() if v.numel() == 1},
+    }
+    (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    return summary

@@ -1,0 +1,131 @@
+"""Build a ViNT for a run: architecture, starting weights, goal adapter, frozen parts; save / load it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import torch
+from torch import nn
+
+from vint_adapt.checkpoint import (
+    CheckpointError,
+    load_checkpoint,
+    load_official_checkpoint,
+    load_state_dict_checked,
+    save_checkpoint,
+)
+from vint_adapt.model.vint import ViNT, ViNTConfig
+from vint_adapt.registry import get_adapter
+
+ARCH_KEYS = tuple(ViNTConfig.__dataclass_fields__)
+
+
+def architecture(backbone_cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The ViNT constructor arguments out of a ``backbone`` config node."""
+    return {key: backbone_cfg[key] for key in ARCH_KEYS}
+
+
+def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: ViNT) -> nn.Module:
+    """Build a registered goal adapter for ``model`` (its token size and encoder passed where relevant)."""
+    builder = get_adapter(name)
+    if name == "image":
+        return builder(encoder=model.config.obs_encoder, late_fusion=model.config.late_fusion, **kwargs)
+    return builder(token_dim=model.obs_encoding_size, **kwargs)
+
+
+GOAL_PREFIXES = ("goal_encoder.", "compress_goal_enc.")
+
+
+def load_weights(model: ViNT, path: str, strict: bool = False, skip_goal: bool = False) -> tuple[list[str], list[str]]:
+    """Load an official ViNT file or a vint_adapt model file into ``model`` (shape mismatches fail).
+
+    ``skip_goal`` ignores the file's goal encoder, for a model whose goal adapter was replaced.
+    """
+    try:
+        state_dict = load_checkpoint(path)["state_dict"]
+    except CheckpointError:
+        state_dict = load_official_checkpoint(path)
+    if skip_goal:
+        state_dict = {k: v for k, v in state_dict.items() if not k.startswith(GOAL_PREFIXES)}
+    return load_state_dict_checked(model, state_dict, source=str(path), strict=strict)
+
+
+FREEZE_GROUPS = {
+    "obs_encoder": ("obs_encoder",),
+    "goal_encoder": ("goal_encoder",),
+    "transformer": ("decoder.positional_encoding", "decoder.sa_decoder"),
+    "heads": ("compress_obs_enc", "decoder.output_layers", "dist_predictor", "action_predictor"),
+    # everything but the goal adapter (goal_encoder + compress_goal_enc): adapter-only training
+    "backbone": ("obs_encoder", "compress_obs_enc", "decoder", "dist_predictor", "action_predictor"),
+}
+
+
+def freeze(model: nn.Module, groups: Iterable[str]) -> list[str]:
+    """Set ``requires_grad=False`` on the named groups (see ``FREEZE_GROUPS``); returns frozen prefixes."""
+    prefixes: list[str] = []
+    for group in groups:
+        if group not in FREEZE_GROUPS:
+            raise ValueError(f"unknown freeze group '{group}'; choose from {', '.join(FREEZE_GROUPS)}")
+        prefixes.extend(FREEZE_GROUPS[group])
+    for name, param in model.named_parameters():
+        if name.startswith(tuple(prefixes)):
+            param.requires_grad_(False)
+    return prefixes
+
+
+def count_parameters(model: nn.Module) -> tuple[int, int]:
+    """(trainable, total) parameter counts, excluding the never-run ``decoder.sa_layer`` template."""
+    trainable = total = 0
+    for name, param in model.named_parameters():
+        if ".sa_layer." in f".{name}":
+            continue
+        total += param.numel()
+        trainable += param.numel() if param.requires_grad else 0
+    return trainable, total
+
+
+def save_model(path: str | Path, model: ViNT, goal_encoder: Mapping[str, Any], **meta: Any) -> Path:
+    """Write the full (merged) model as a weights-only vint_adapt checkpoint with what rebuilds it."""
+    return save_checkpoint(
+        path, model.state_dict(), model_config=model.config_dict(), goal_encoder=dict(goal_encoder), **meta
+    )
+
+
+def save_trained_parts(path: str | Path, model: ViNT, goal_encoder: Mapping[str, Any], base: str, **meta: Any) -> Path:
+    """Write only the parameters that trained (adapter and unfrozen parts) plus a reference to the base."""
+    trained = {name for name, p in model.named_parameters() if p.requires_grad}
+    modules_trained = {name.rsplit(".", 1)[0] for name in trained}
+    state = {
+        key: value
+        for key, value in model.state_dict().items()
+        if key in trained or (key.rsplit(".", 1)[0] in modules_trained and not key.endswith("num_batches_tracked"))
+    }
+    return save_checkpoint(
+        path, state, model_config=model.config_dict(), goal_encoder=dict(goal_encoder), base_checkpoint=base,
+        partial=True, **meta,
+    )
+
+
+def load_model(path: str | Path) -> ViNT:
+    """Rebuild a model from a vint_adapt model file (full, or partial on top of its referenced base)."""
+    payload = load_checkpoint(path)
+    model = ViNT(**payload["model_config"])
+    spec = payload.get("goal_encoder") or {"name": "image", "kwargs": {}}
+    if spec["name"] != "image":
+        model.set_goal_encoder(build_goal_encoder(spec["name"], spec.get("kwargs") or {}, model))
+    if payload.get("partial"):
+        base = payload.get("base_checkpoint")
+        if not base:
+            raise CheckpointError(f"{path}: a partial checkpoint without base_checkpoint")
+        load_weights(model, base, strict=False, skip_goal=spec["name"] != "image")
+        load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=False)
+    else:
+        load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=True)
+    return model.eval()
+
+
+def parameters_equal(a: nn.Module, b: nn.Module) -> bool:
+    """True when two models hold identical parameters and buffers."""
+    sa, sb = a.state_dict(), b.state_dict()
+    return sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)

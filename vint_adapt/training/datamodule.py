@@ -1,0 +1,79 @@
+"""The Lightning data module: ViNT samples from loaded trajectories, deterministic per (seed, epoch)."""
+
+from __future__ import annotations
+
+from typing import Any, Iterator, Sequence
+
+import lightning.pytorch as pl
+import torch
+from torch.utils.data import DataLoader, Sampler
+
+from vint_adapt.data.dataset import ViNTDataset
+from vint_adapt.data.trajectory import Trajectory
+
+
+class EpochShuffleSampler(Sampler[int]):
+    """A shuffle whose order depends only on (seed, epoch): resuming at an epoch repeats its order."""
+
+    def __init__(self, size: int, seed: int) -> None:
+        self.size, self.seed, self.epoch = size, seed, 0
+
+    def set_epoch(self, epoch: int) -> None:
+        """Lightning calls this at the start of every epoch."""
+        self.epoch = int(epoch)
+
+    def __iter__(self) -> Iterator[int]:
+        generator = torch.Generator().manual_seed(self.seed * 7_919 + self.epoch)
+        return iter(torch.randperm(self.size, generator=generator).tolist())
+
+    def __len__(self) -> int:
+        return self.size
+
+
+def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
+    """Stack item dicts into a batch dict."""
+    return {key: torch.stack([torch.as_tensor(item[key]) for item in items]) for key in items[0]}
+
+
+class ViNTDataModule(pl.LightningDataModule):
+    """Train / val :class:`ViNTDataset` pair sharing one task spec and sampling settings."""
+
+    def __init__(
+        self,
+        train: Sequence[Trajectory],
+        val: Sequence[Trajectory],
+        task: Any,
+        sampling: dict[str, Any],
+        batch_size: int = 16,
+        num_workers: int = 0,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        self.train_set = ViNTDataset(train, task, seed=seed, **sampling)
+        self.val_set = ViNTDataset(val, task, seed=seed + 1, **sampling) if val else None
+        if len(self.train_set) == 0:
+            raise ValueError("the training split yields no ViNT samples: trajectories too short or too few")
+        self.batch_size, self.num_workers, self.seed = batch_size, num_workers, seed
+
+    def set_epoch(self, epoch: int) -> None:
+        """Select the epoch for the datasets' goal draws."""
+        self.train_set.set_epoch(epoch)
+
+    def _loader(self, dataset: ViNTDataset, sampler: Sampler | None) -> DataLoader:
+        return DataLoader(
+            dataset,
+            batch_size=self.batch_size,
+            sampler=sampler,
+            shuffle=False,
+            num_workers=self.num_workers,
+            collate_fn=collate,
+            persistent_workers=self.num_workers > 0,
+            pin_memory=torch.cuda.is_available(),
+            drop_last=False,
+        )
+
+    def train_dataloader(self) -> DataLoader:  # noqa: D102 - Lightning hook
+        return self._loader(self.train_set, EpochShuffleSampler(len(self.train_set), self.seed))
+
+    def val_dataloader(self) -> list[DataLoader]:  # noqa: D102 - Lightning hook
+        return [self._loader(self.val_set, None)] if self.val_set is not None and len(self.val_set) else []

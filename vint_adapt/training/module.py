@@ -1,0 +1,141 @@
+"""The Lightning module: ViNT + the official loss, AdamW and the paper's schedules, frozen parts kept frozen."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import lightning.pytorch as pl
+import torch
+from torch import nn
+
+from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.training.loss import compute_losses
+from vint_adapt.training.metrics import make_loss_metrics
+
+
+def prepare_goal(goal: Any) -> Any:
+    """Image goals travel as uint8 and are ImageNet-normalised here; other goal types pass through."""
+    if isinstance(goal, torch.Tensor) and goal.dtype == torch.uint8:
+        return normalize_frames(goal)
+    return goal
+
+
+def warmup_cosine(step: int, warmup_steps: int, total_steps: int, min_ratio: float = 0.0) -> float:
+    """LR multiplier: linear warmup from 0 over ``warmup_steps``, then cosine decay to ``min_ratio``."""
+    if warmup_steps > 0 and step < warmup_steps:
+        return step / warmup_steps
+    progress = min(1.0, (step - warmup_steps) / max(1, total_steps - warmup_steps))
+    return min_ratio + (1.0 - min_ratio) * 0.5 * (1.0 + math.cos(math.pi * progress))
+
+
+class NonFiniteLossError(FloatingPointError):
+    """Training produced a NaN/inf loss; the run stops and the last good checkpoint is kept."""
+
+
+class ViNTModule(pl.LightningModule):
+    """Trains a :class:`~vint_adapt.ViNT` (or a LoRA-wrapped one) with the official ViNT objective."""
+
+    def __init__(
+        self,
+        model: nn.Module,
+        learn_angle: bool = True,
+        lr: float = 5e-4,
+        weight_decay: float = 0.01,
+        schedule: str = "cosine",
+        warmup_epochs: float = 4.0,
+        min_lr_ratio: float = 0.0,
+        alpha: float = 0.5,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        self.model = model
+        self.learn_angle = learn_angle
+        self.lr, self.weight_decay = lr, weight_decay
+        self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
+        self.alpha = alpha
+        self.seed = seed
+        self.train_metrics = make_loss_metrics("train/", learn_angle)
+        self.val_metrics = make_loss_metrics("val/", learn_angle)
+
+    # -- frozen parts -------------------------------------------------------------------------------
+    def frozen_modules(self) -> list[nn.Module]:
+        """Submodules with parameters, all frozen: kept in eval mode (no BN statistics drift, no dropout)."""
+        return [
+            module
+            for module in self.model.modules()
+            if any(True for _ in module.parameters()) and not any(p.requires_grad for p in module.parameters())
+        ]
+
+    def train(self, mode: bool = True) -> "ViNTModule":
+        """Switch modes, but keep wholly frozen submodules (and their BN/dropout) in eval mode."""
+        super().train(mode)
+        if mode:
+            for module in self.frozen_modules():
+                module.eval()
+        return self
+
+    # -- steps ---------------------------------------------------------------------------------------
+    def forward(self, obs: torch.Tensor, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """uint8 context frames and a raw goal -> (dist_pred, action_pred)."""
+        return self.model(normalize_frames(obs), prepare_goal(goal))
+
+    def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
+        dist_pred, action_pred = self(batch["obs"], batch["goal"])
+        return compute_losses(
+            dist_pred.float(), batch["dist_label"], action_pred.float(), batch["actions"], batch["action_mask"],
+            alpha=self.alpha, learn_angle=self.learn_angle,
+        )
+
+    def training_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
+        """One optimisation step on the official weighted loss."""
+        losses = self._losses(batch)
+        if not torch.isfinite(losses["total_loss"]):
+            last = getattr(self.trainer.checkpoint_callback, "last_model_path", "") or "none saved yet"
+            raise NonFiniteLossError(
+                f"non-finite training loss ({losses['total_loss'].item()}) at global step {self.global_step}, "
+                f"epoch {self.current_epoch}; stopping. Last good checkpoint: {last}. Lower optim.lr, set "
+                "trainer.gradient_clip_val, or check the data."
+            )
+        batch_size = batch["obs"].shape[0]
+        self.train_metrics.update(losses, batch_size)
+        self.log("train/total_loss_step", losses["total_loss"], prog_bar=True, batch_size=batch_size)
+        return losses["total_loss"]
+
+    def on_train_epoch_end(self) -> None:  # noqa: D102 - Lightning hook
+        self.log_dict(self.train_metrics.compute(), sync_dist=True)
+        self.train_metrics.reset()
+
+    def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:  # noqa: D102 - Lightning hook
+        self.val_metrics.update(self._losses(batch), batch["obs"].shape[0])
+
+    def on_validation_epoch_end(self) -> None:  # noqa: D102 - Lightning hook
+        values = self.val_metrics.compute()
+        self.log_dict(values, sync_dist=True)
+        self.log("val_total_loss", values["val/total_loss"], prog_bar=True, sync_dist=True)
+        self.val_metrics.reset()
+
+    def on_train_epoch_start(self) -> None:
+        """Make each epoch's randomness a function of (seed, epoch) only, so a resumed run repeats it."""
+        torch.manual_seed(self.seed * 100_003 + self.current_epoch)
+        datamodule = getattr(self.trainer, "datamodule", None)
+        if datamodule is not None and hasattr(datamodule, "set_epoch"):
+            datamodule.set_epoch(self.current_epoch)
+
+    # -- optimisation --------------------------------------------------------------------------------
+    def configure_optimizers(self) -> Any:
+        """AdamW over the trainable parameters only (frozen ones get no optimizer state)."""
+        params = [p for p in self.model.parameters() if p.requires_grad]
+        if not params:
+            raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
+        optimizer = torch.optim.AdamW(params, lr=self.lr, weight_decay=self.weight_decay)
+        if self.schedule == "constant":
+            return optimizer
+        total = max(1, int(self.trainer.estimated_stepping_batches))
+        steps_per_epoch = max(1, math.ceil(total / max(1, self.trainer.max_epochs or 1)))
+        warmup = int(round(self.warmup_epochs * steps_per_epoch))
+        warmup = min(warmup, total // 2)  # short runs still reach the peak LR
+        scheduler = torch.optim.lr_scheduler.LambdaLR(
+            optimizer, lambda step: warmup_cosine(step, warmup, total, self.min_lr_ratio)
+        )
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
