@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.config import validate
 
@@ -41,7 +41,7 @@ def collect(cfg: DictConfig) -> dict[str, Any]:
     from vint_adapt.sim.collect import collect_dataset
     from vint_adapt.sim.towns import resolve_town_config
 
-    town = resolve_town_config(dict(cfg.env))
+    town = resolve_town_config(OmegaConf.to_container(cfg.env, resolve=True))
     hours = cfg.data.hours if cfg.data.hours is not None else cfg.data.pool_hours
     if cfg.data.root:
         root = collect_dataset(town, Path(cfg.data.root), hours=hours, seed=cfg.data.collect_seed)

@@ -127,8 +127,10 @@ class TrainerConfig:
     strategy: str = "auto"
     precision: str = "32-true"
     log_every_n_steps: int = 10
-    val_check_interval: Optional[float] = None
-    limit_val_batches: Optional[float] = None
+    # int = number of batches, float = fraction (Lightning's convention), so these stay untyped
+    val_check_interval: Any = None
+    limit_train_batches: Any = None
+    limit_val_batches: Any = None
     gradient_clip_val: Optional[float] = None
     deterministic: bool = False
     enable_progress_bar: bool = True

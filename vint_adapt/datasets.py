@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from vint_adapt.data.trajectory import Trajectory
 
@@ -77,7 +78,7 @@ def load_run_data(cfg: Any) -> tuple[list[Trajectory], list[Trajectory], list[st
     if cfg.data.root:
         roots = [Path(cfg.data.root)]
     else:
-        towns = list(cfg.data.towns) or [cfg.env]
+        towns = list(cfg.data.towns) or [OmegaConf.to_container(cfg.env, resolve=True)]
         roots = [
             ensure_town_dataset(cache, town, cfg.data.pool_hours, cfg.data.collect_seed) for town in towns
         ]

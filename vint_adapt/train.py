@@ -115,11 +115,14 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     return trainable, model, spec, base
 
 
-def make_trainer(cfg: DictConfig, run_dir: Path) -> tuple[pl.Trainer, ModelCheckpoint]:
-    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging and best/last checkpoints."""
+def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint]:
+    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging and best/last checkpoints.
+
+    "best" is by validation loss, or by the training loss when the data has no test split.
+    """
     checkpoint = ModelCheckpoint(
-        dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}", monitor="val_total_loss",
-        mode="min", save_top_k=1, save_last=True,
+        dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}",
+        monitor="val_total_loss" if has_val else "train/total_loss", mode="min", save_top_k=1, save_last=True,
     )
     loggers: list[Any] = [CSVLogger(save_dir=str(run_dir), name="csv", version="")]
     if cfg.logger.wandb:
@@ -172,7 +175,9 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "
           f"({100 * n_trainable / max(1, n_total):.2f} %); {len(train)} train trajectories "
           f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
-    trainer, checkpoint = make_trainer(cfg, run_dir)
+    if not val:
+        log.warning("the datasets have no test split: validation is skipped, 'best' follows the training loss")
+    trainer, checkpoint = make_trainer(cfg, run_dir, has_val=bool(val))
     for logger in trainer.loggers:
         logger.log_hyperparams({"trainable_params": n_trainable, "total_params": n_total,
                                 "train_hours": hours_of(train)})

@@ -75,6 +75,11 @@ class ViNTModule(pl.LightningModule):
                 module.eval()
         return self
 
+    def on_train_batch_start(self, batch: Any, batch_idx: int) -> None:
+        """Re-assert eval mode of frozen parts: Lightning restores saved module modes after validation."""
+        for module in self.frozen_modules():
+            module.eval()
+
     # -- steps ---------------------------------------------------------------------------------------
     def forward(self, obs: torch.Tensor, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
         """uint8 context frames and a raw goal -> (dist_pred, action_pred)."""

@@ -1,0 +1,76 @@
+"""Write a PNG map of each town (with one autopilot route drawn on it) and a strip of egocentric frames.
+
+Usage: ``python -m vint_adapt.sim.pictures --out docs/ [--towns target test ...]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from vint_adapt.sim.towns import CONF_DIR, Town, load_town_config
+
+MAP_PIXELS = 900  # longest side of a map picture
+
+
+def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: int = 0) -> list[Path]:
+    """Drive one route in town ``name``; write ``town_<name>.png`` (map + route) and ``frames_<name>.png``."""
+    from vint_adapt.sim.autopilot import RouteAutopilot
+    from vint_adapt.sim.env import TownEnv
+    from vint_adapt.sim.raster import rasterize
+
+    env = TownEnv(load_town_config(name), traffic=True, max_steps=None, min_route_length=250.0)
+    obs, _ = env.reset(seed=seed)
+    autopilot = RouteAutopilot()
+    shots = [obs]
+    for step in range(frames * every):
+        obs, _, terminated, _, _ = env.drive(autopilot)
+        if (step + 1) % every == 0:
+            shots.append(obs)
+        if terminated or len(shots) >= frames:
+            break
+    x0, y0, x1, y1 = env.town.bounds
+    # the overview is drawn without ground grain (it only bloats the PNG); the frame strip shows the real look
+    flat = Town(dataclasses.replace(env.config, texture=0.0))
+    raster = rasterize(flat, max(x1 - x0, y1 - y0) / MAP_PIXELS)
+    image = Image.fromarray(raster.image)
+    draw = ImageDraw.Draw(image)
+    route = [tuple(p) for p in raster.to_pixels(env.route.points).tolist()]
+    draw.line(route, fill=(230, 30, 30), width=3)
+    for point, color in ((route[0], (20, 200, 20)), (route[-1], (230, 30, 30))):
+        draw.ellipse([point[0] - 7, point[1] - 7, point[0] + 7, point[1] + 7], fill=color, outline=(0, 0, 0))
+    cfg = env.config
+    draw.text((10, 10), f"{cfg.name} ({cfg.role}); route: {', '.join(env.town.commands(env.route.lanes))}",
+              fill=(0, 0, 0))
+    out.mkdir(parents=True, exist_ok=True)
+    map_path, strip_path = out / f"town_{name}.png", out / f"frames_{name}.png"
+    image.save(map_path)
+    h, w = shots[0].shape[:2]
+    cols, pad, zoom = 8, 4, 2
+    rows = int(np.ceil(len(shots) / cols))
+    strip = np.full((rows * (h + pad) + pad, cols * (w + pad) + pad, 3), 255, np.uint8)
+    for k, shot in enumerate(shots):
+        r, c = divmod(k, cols)
+        strip[pad + r * (h + pad):pad + r * (h + pad) + h, pad + c * (w + pad):pad + c * (w + pad) + w] = shot
+    Image.fromarray(strip).resize((strip.shape[1] * zoom, strip.shape[0] * zoom), Image.Resampling.NEAREST) \
+        .save(strip_path)
+    return [map_path, strip_path]
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", type=Path, default=Path("docs"))
+    parser.add_argument("--towns", nargs="*", default=sorted(p.stem for p in CONF_DIR.glob("*.yaml")))
+    args = parser.parse_args(argv)
+    for name in args.towns:
+        for path in town_pictures(name, args.out):
+            print(path)
+
+
+if __name__ == "__main__":
+    main()
