@@ -109,10 +109,22 @@ class EvalConfig:
     """Closed-loop evaluation."""
 
     episodes: int = 5
-    seed: int = 1000
-    max_steps: int = 240
-    route_length: float = 150.0
-    pictures: bool = True
+    seed: int = 1000  # episode i uses seed + i (route, start, traffic): models are compared on the same episodes
+    max_steps: int = 240  # policy steps (4 Hz) before a time-out
+    route_length: float = 150.0  # [m] routes are the first lanes of a random route reaching this length
+    pictures: bool = True  # rollout.png, frames.png / frames.gif in the eval directory
+    # the town of the evaluation after training (null = the training env); task=evaluate uses env=
+    env: Optional[str] = "test"
+    traffic: bool = True
+    stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
+    goal_horizon_s: float = 1.5  # goal = route point this far ahead at cruise speed
+    oracle_horizon: int = 5  # waypoints given by policy=oracle / straight
+    strip_frames: int = 16  # frames in frames.png / frames.gif (first episode)
+    lookahead_min: float = 3.0  # pure pursuit look-ahead [m] = max(lookahead_min, lookahead_time * speed)
+    lookahead_time: float = 0.5  # [s]
+    speed_gain: float = 1.5  # cruise-speed loop gain [1/s]
+    max_lateral_accel: Optional[float] = None  # speed cap in turns [m/s^2]; null = the town's
+    min_speed: float = 2.0  # [m/s] floor of the turn speed cap
 
 
 @dataclass

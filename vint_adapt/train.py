@@ -96,22 +96,20 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     if spec["name"] != "image":
         model.set_goal_encoder(build_goal_encoder(spec["name"], spec["kwargs"], model))
     freeze(model, cfg.task.freeze)
-    trainable: torch.nn.Module = model
-    if cfg.lora.enabled:
-        from vint_adapt.lora import LoraSettings, apply_lora
-
-        settings = LoraSettings(
-            rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
-            targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
-        )
-        trainable = apply_lora(model, settings)
-        if spec["name"] != "image":  # a new goal adapter always trains
-            for param in model.goal_encoder.parameters():
-                param.requires_grad_(True)
-    if cfg.backbone.fast:
+    if cfg.backbone.fast and not (cfg.lora.enabled and cfg.lora.conv):
         from vint_adapt.model.fast import optimize_for_speed
 
-        optimize_for_speed(model)
+        optimize_for_speed(model)  # same keys and outputs; LoRA on convs needs the original conv classes
+    trainable: torch.nn.Module = model
+    if cfg.lora.enabled:
+        from vint_adapt.lora import apply_lora
+
+        trainable = apply_lora(
+            model, rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
+            targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
+            # a new goal adapter always trains in full
+            modules_to_save=["goal_encoder", "compress_goal_enc"] if spec["name"] != "image" else None,
+        )
     return trainable, model, spec, base
 
 

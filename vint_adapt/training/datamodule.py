@@ -13,14 +13,19 @@ from vint_adapt.data.trajectory import Trajectory
 
 
 class EpochShuffleSampler(Sampler[int]):
-    """A shuffle whose order depends only on (seed, epoch): resuming at an epoch repeats its order."""
+    """A shuffle whose order depends only on (seed, epoch): resuming at an epoch repeats its order.
 
-    def __init__(self, size: int, seed: int) -> None:
-        self.size, self.seed, self.epoch = size, seed, 0
+    It also moves the dataset's goal draws to the epoch: Lightning calls ``set_epoch`` before it
+    creates the epoch's iterator (and prefetches a batch), which epoch-start hooks come too late for.
+    """
+
+    def __init__(self, dataset: ViNTDataset, seed: int) -> None:
+        self.dataset, self.size, self.seed, self.epoch = dataset, len(dataset), seed, 0
 
     def set_epoch(self, epoch: int) -> None:
         """Lightning calls this at the start of every epoch."""
         self.epoch = int(epoch)
+        self.dataset.set_epoch(self.epoch)
 
     def __iter__(self) -> Iterator[int]:
         generator = torch.Generator().manual_seed(self.seed * 7_919 + self.epoch)
@@ -55,10 +60,6 @@ class ViNTDataModule(pl.LightningDataModule):
             raise ValueError("the training split yields no ViNT samples: trajectories too short or too few")
         self.batch_size, self.num_workers, self.seed = batch_size, num_workers, seed
 
-    def set_epoch(self, epoch: int) -> None:
-        """Select the epoch for the datasets' goal draws."""
-        self.train_set.set_epoch(epoch)
-
     def _loader(self, dataset: ViNTDataset, sampler: Sampler | None) -> DataLoader:
         return DataLoader(
             dataset,
@@ -73,7 +74,7 @@ class ViNTDataModule(pl.LightningDataModule):
         )
 
     def train_dataloader(self) -> DataLoader:  # noqa: D102 - Lightning hook
-        return self._loader(self.train_set, EpochShuffleSampler(len(self.train_set), self.seed))
+        return self._loader(self.train_set, EpochShuffleSampler(self.train_set, self.seed))
 
     def val_dataloader(self) -> list[DataLoader]:  # noqa: D102 - Lightning hook
         return [self._loader(self.val_set, None)] if self.val_set is not None and len(self.val_set) else []

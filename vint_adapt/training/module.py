@@ -76,7 +76,9 @@ class ViNTModule(pl.LightningModule):
         return self
 
     def on_train_batch_start(self, batch: Any, batch_idx: int) -> None:
-        """Re-assert eval mode of frozen parts: Lightning restores saved module modes after validation."""
+        """Seed this step's randomness (dropout) from (seed, step) alone, so a resumed run repeats it, and
+        re-assert eval mode of frozen parts (Lightning restores saved module modes after validation)."""
+        torch.manual_seed(self.seed * 1_000_003 + self.global_step)
         for module in self.frozen_modules():
             module.eval()
 
@@ -119,13 +121,6 @@ class ViNTModule(pl.LightningModule):
         self.log_dict(values, sync_dist=True)
         self.log("val_total_loss", values["val/total_loss"], prog_bar=True, sync_dist=True)
         self.val_metrics.reset()
-
-    def on_train_epoch_start(self) -> None:
-        """Make each epoch's randomness a function of (seed, epoch) only, so a resumed run repeats it."""
-        torch.manual_seed(self.seed * 100_003 + self.current_epoch)
-        datamodule = getattr(self.trainer, "datamodule", None)
-        if datamodule is not None and hasattr(datamodule, "set_epoch"):
-            datamodule.set_epoch(self.current_epoch)
 
     # -- optimisation --------------------------------------------------------------------------------
     def configure_optimizers(self) -> Any:

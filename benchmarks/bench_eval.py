@@ -1,0 +1,104 @@
+"""Benchmark closed-loop evaluation: policy steps per second (sim + goal + policy + 20 Hz controller).
+
+Usage: ``python benchmarks/bench_eval.py [--town test] [--steps 40] [--repeats 5] [--out results.json]``
+
+Variants, timed round-robin (the machine is shared and noisy), medians of ``--repeats``:
+
+* ``oracle``: route waypoints, the simulation-only cost (camera frame, traffic, controller);
+* ``vint_image_cached``: the full ViNT (default config, random weights), image goals rendered at the goal
+  pose, stepped with the feature-cache policy (:class:`vint_adapt.inference.ViNTPolicy`);
+* ``vint_image_plain``: the same model, plain ``model(obs_img, goal)`` on a frame queue (batch 1, no_grad);
+* ``vint_position_cached``: the full ViNT with the GPS adapter and position goals (cached stepper).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import torch  # noqa: E402
+from common import device_name, interleaved_medians, load_average  # noqa: E402
+
+from vint_adapt.evaluation.controller import WaypointController  # noqa: E402
+from vint_adapt.evaluation.runner import (  # noqa: E402
+    DATA_FPS,
+    EvalSettings,
+    ModelPolicy,
+    OraclePolicy,
+    episode_route,
+    make_env,
+)
+from vint_adapt.model.vint import ViNT  # noqa: E402
+from vint_adapt.registry import get_task  # noqa: E402
+from vint_adapt.sim.towns import load_town_config  # noqa: E402
+from vint_adapt.training.build import build_goal_encoder  # noqa: E402
+
+
+def make_runner(town: str, policy, steps: int, seed: int = 1000):
+    """A callable driving ``steps`` policy steps of one episode (restarting the same episode each call)."""
+    config = load_town_config(town)
+    settings = EvalSettings(route_length=400.0, stop_on_failure=False, pictures=False)
+    env = make_env(config, settings)
+    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
+    route = episode_route(env.town, seed, settings.route_length)
+
+    def run() -> None:
+        obs, _ = env.reset(seed=seed, options={"route": route})
+        policy.reset(env)
+        controller.reset()
+        for _ in range(steps):
+            position, yaw = env.ego_pose()
+            controller.set_waypoints(policy.plan(env, obs), position, yaw)
+            obs, *_ = env.drive(controller)
+
+    return run
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--town", default="test")
+    parser.add_argument("--steps", type=int, default=40, help="policy steps per timed repeat")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args(argv)
+    torch.manual_seed(0)
+    config = load_town_config(args.town)
+    normalizer = config.cruise_speed / DATA_FPS
+    image_model = ViNT().eval()  # the released configuration (context 5, 5 waypoints, 4 layers)
+    gps_model = ViNT().eval()
+    gps_model.set_goal_encoder(build_goal_encoder("gps", {}, gps_model))
+    gps_model.eval()
+    policies = {
+        "oracle": OraclePolicy(normalizer, 5),
+        "vint_image_cached": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed),
+        "vint_image_plain": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, cache=False),
+        "vint_position_cached": ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
+    }
+    fns = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
+    timings = interleaved_medians(fns, repeats=args.repeats, warmup=1)
+    results = {
+        "machine": {"device": device_name(torch.device("cpu")), "torch": torch.__version__,
+                    "threads": torch.get_num_threads(), "load_average": load_average()},
+        "town": args.town, "steps_per_repeat": args.steps, "repeats": args.repeats,
+        "steps_per_s": {name: args.steps / t["median_s"] for name, t in timings.items()},
+        "ms_per_step": {name: 1000 * t["median_s"] / args.steps for name, t in timings.items()},
+        "timings": timings,
+    }
+    print(f"closed-loop evaluation, town {args.town}, {args.steps} policy steps x {args.repeats} repeats "
+          f"(median), {results['machine']['device']}, load {results['machine']['load_average']}")
+    for name in fns:
+        print(f"  {name:22s} {results['steps_per_s'][name]:8.1f} steps/s  {results['ms_per_step'][name]:8.1f} ms/step")
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(results, indent=2))
+    return results
+
+
+if __name__ == "__main__":
+    main()

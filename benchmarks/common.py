@@ -1,0 +1,81 @@
+"""Benchmark helpers: machine probe, interleaved median timing (the machine is shared and noisy)."""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from typing import Callable
+
+import torch
+
+
+def device_name(device: torch.device) -> str:
+    if device.type == "cuda":
+        return torch.cuda.get_device_name(device)
+    name = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    name = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{name} ({os.cpu_count()} logical CPUs)"
+
+
+def sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def matmul_gflops(device: torch.device, dtype: torch.dtype, n: int = 2048, repeats: int = 5) -> float | None:
+    """Large square matmul throughput (median of ``repeats``), GFLOP/s; None if the dtype is unsupported."""
+    try:
+        a = torch.randn(n, n, device=device).to(dtype)
+        b = torch.randn(n, n, device=device).to(dtype)
+        a @ b
+        sync(device)
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            a @ b
+            sync(device)
+            times.append(time.perf_counter() - t)
+        return 2 * n**3 / statistics.median(times) / 1e9
+    except (RuntimeError, TypeError):
+        return None
+
+
+def interleaved_medians(
+    fns: dict[str, Callable[[], None]], repeats: int, warmup: int = 1, device: torch.device | None = None,
+) -> dict[str, dict[str, float]]:
+    """Time each callable ``repeats`` times, round-robin (so load changes hit all variants alike).
+
+    Returns ``{name: {"median_s", "min_s", "max_s", "n"}}``.
+    """
+    device = device or torch.device("cpu")
+    for fn in fns.values():
+        for _ in range(warmup):
+            fn()
+    sync(device)
+    times: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t = time.perf_counter()
+            fn()
+            sync(device)
+            times[name].append(time.perf_counter() - t)
+    return {
+        name: {"median_s": statistics.median(ts), "min_s": min(ts), "max_s": max(ts), "n": len(ts)}
+        for name, ts in times.items()
+    }
+
+
+def load_average() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None

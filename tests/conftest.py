@@ -1,0 +1,61 @@
+"""Shared fixtures: a tiny ViNT configuration and a tiny pretrained backbone made through the real CLI."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
+os.environ.setdefault("WANDB_MODE", "offline")
+
+REPO = Path(__file__).resolve().parent.parent
+
+# A ViNT small enough for CPU tests: the real EfficientNet encoders, one context frame, one attention layer.
+TINY = [
+    "backbone.context_size=1",
+    "backbone.len_traj_pred=3",
+    "backbone.mha_num_attention_heads=2",
+    "backbone.mha_num_attention_layers=1",
+    "data.batch_size=4",
+    "data.pool_hours=0.02",
+    "trainer.max_epochs=1",
+    "trainer.limit_train_batches=2",
+    "trainer.limit_val_batches=1",
+    "trainer.log_every_n_steps=1",
+    "trainer.enable_progress_bar=false",
+    "logger.wandb=false",
+    "task.evaluate_after=false",
+]
+
+
+def run_cli(*overrides: str, cwd: Path, check: bool = True, timeout: int = 600) -> subprocess.CompletedProcess:
+    """Run ``python -m vint_adapt`` with ``overrides`` in ``cwd``; fail with its output when ``check``."""
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "vint_adapt", *overrides], cwd=cwd, capture_output=True, text=True,
+        timeout=timeout, env=env,
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(f"vint_adapt {' '.join(overrides)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def workspace(tmp_path_factory) -> Path:
+    """A working directory whose .cache holds the tiny datasets shared by the CLI tests."""
+    return tmp_path_factory.mktemp("ws")
+
+
+@pytest.fixture(scope="session")
+def tiny_backbone(workspace: Path) -> Path:
+    """A tiny ViNT 'pretrained' for 2 steps on the source towns by ``task=pretrain`` (model.pt path)."""
+    run_dir = workspace / "pretrain_run"
+    # seed 1: a different random init from the scratch runs (seed 0) of the tests
+    run_cli("task=pretrain", *TINY, "seed=1", f"hydra.run.dir={run_dir}", f"paths.cache_dir={workspace / '.cache'}", cwd=workspace)
+    path = run_dir / "model.pt"
+    assert path.is_file()
+    return path

@@ -1,0 +1,142 @@
+"""Cached per-frame features train exactly like the image path with a frozen encoder; the cache invalidates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from vint_adapt import ViNT
+from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.model.feature_cache import (
+    FrameFeatureCache,
+    compute_frame_features,
+    forward_from_features,
+    freeze_obs_encoder,
+    gather_context,
+)
+from vint_adapt.registry import get_adapter
+
+
+
+@pytest.fixture(autouse=True)
+def _no_fused_attention_fastpath():
+    """Compare the same attention kernels in both models; restore the global switch afterwards."""
+    previous = torch.backends.mha.get_fastpath_enabled()
+    torch.backends.mha.set_fastpath_enabled(False)
+    yield
+    torch.backends.mha.set_fastpath_enabled(previous)
+
+N_FRAMES, H, W = 10, 64, 85
+
+
+def frames(seed: int = 0) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 256, size=(N_FRAMES, H, W, 3), dtype=np.uint8)
+
+
+def gps_model() -> ViNT:
+    torch.manual_seed(0)
+    model = ViNT(context_size=1, mha_num_attention_layers=1)
+    model.set_goal_encoder(get_adapter("gps")(token_dim=512))
+    return freeze_obs_encoder(model)
+
+
+def windows(batch: int, step: int) -> torch.Tensor:
+    """Context frame indices [B, 2] (oldest, current)."""
+    g = torch.Generator().manual_seed(step)
+    current = torch.randint(1, N_FRAMES, (batch,), generator=g)
+    return torch.stack([current - 1, current], dim=1)
+
+
+def images_for(frame_array: np.ndarray, index: torch.Tensor) -> torch.Tensor:
+    chw = torch.from_numpy(frame_array).permute(0, 3, 1, 2)  # [N, 3, H, W] uint8
+    return normalize_frames(chw[index].flatten(1, 2))  # [B, 3(P+1), H, W]
+
+
+def train(model: ViNT, frame_array: np.ndarray, features: torch.Tensor | None, steps: int = 3) -> list[float]:
+    trainable = [p for p in model.parameters() if p.requires_grad]
+    assert trainable and not any(p.requires_grad for p in model.obs_encoder.parameters())
+    opt = torch.optim.AdamW(trainable, lr=1e-3, weight_decay=0.01)
+    model.train()
+    losses = []
+    for step in range(steps):
+        index = windows(4, step)
+        goal = torch.randn(4, 2, generator=torch.Generator().manual_seed(100 + step))
+        torch.manual_seed(1000 + step)  # same dropout masks on both paths
+        if features is None:
+            dist, actions = model(images_for(frame_array, index), goal)
+        else:
+            dist, actions = forward_from_features(model, gather_context(features, index), goal)
+        loss = dist.square().mean() + actions.square().mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(loss.item())
+    return losses
+
+
+@pytest.mark.parametrize("dtype,tol", [(torch.float32, 1e-5), (torch.float16, 2e-3)])
+def test_cached_training_matches_image_training(tmp_path, dtype, tol) -> None:
+    data = frames()
+    reference = train(gps_model(), data, None)
+    model = gps_model()
+    cache = FrameFeatureCache(tmp_path, dtype=dtype)
+    features = cache.get_or_compute(model.obs_encoder, data, batch_size=4)
+    assert features.shape == (N_FRAMES, 1280) and features.dtype == torch.float32
+    cached = train(model, data, features)
+    np.testing.assert_allclose(cached, reference, rtol=tol, atol=tol * 1e-2)
+    # BN running statistics of the frozen encoder did not drift during "training"
+    fresh = gps_model()
+    for (k, v), v0 in zip(model.obs_encoder.state_dict().items(), fresh.obs_encoder.state_dict().values()):
+        assert torch.equal(v, v0), k
+
+
+def test_cache_hits_and_invalidation(tmp_path) -> None:
+    model = gps_model()
+    cache = FrameFeatureCache(tmp_path, dtype=torch.float32)
+    data = frames()
+    first = cache.get_or_compute(model.obs_encoder, data, batch_size=5)
+    again = cache.get_or_compute(model.obs_encoder, data, batch_size=5)
+    assert (cache.hits, cache.misses) == (1, 1) and torch.equal(first, again)
+    assert len(list(tmp_path.glob("*.pt"))) == 1 and not list(tmp_path.glob("*.tmp"))
+    # a fresh cache object over the same directory reads the stored entry
+    other = FrameFeatureCache(tmp_path, dtype=torch.float32)
+    assert torch.equal(other.get_or_compute(model.obs_encoder, data), first) and other.hits == 1
+    # changed frames -> miss, different features
+    changed = data.copy()
+    changed[3, 0, 0, 0] ^= 0xFF
+    feats_changed = cache.get_or_compute(model.obs_encoder, changed, batch_size=5)
+    assert cache.misses == 2 and not torch.equal(feats_changed[3], first[3])
+    torch.testing.assert_close(feats_changed[4], first[4])
+    # changed weights (or BN statistics) -> miss
+    with torch.no_grad():
+        model.obs_encoder._bn1.running_mean += 0.5
+    feats_weights = cache.get_or_compute(model.obs_encoder, data, batch_size=5)
+    assert cache.misses == 3 and not torch.allclose(feats_weights, first)
+    assert len(list(tmp_path.glob("*.pt"))) == 3
+
+
+def test_features_equal_encoder_pooled_output_and_mode_restored() -> None:
+    model = gps_model()
+    model.train()
+    data = frames()[:3]
+    feats = compute_frame_features(model.obs_encoder, data)
+    assert model.obs_encoder._dropout.training  # caller's mode restored
+    model.eval()
+    with torch.no_grad():
+        chw = normalize_frames(torch.from_numpy(data).permute(0, 3, 1, 2))
+        ref = model.obs_encoder._avg_pooling(model.obs_encoder.extract_features(chw)).flatten(1)
+    torch.testing.assert_close(feats, ref, rtol=0, atol=1e-6)
+
+
+def test_eval_forward_from_features_equals_forward() -> None:
+    model = gps_model().eval()
+    data = frames()
+    index = windows(3, 0)
+    goal = torch.randn(3, 2)
+    features = compute_frame_features(model.obs_encoder, data)
+    with torch.no_grad():
+        d0, a0 = model(images_for(data, index), goal)
+        d1, a1 = forward_from_features(model, gather_context(features, index), goal)
+    torch.testing.assert_close(d1, d0, rtol=0, atol=1e-5)
+    torch.testing.assert_close(a1, a0, rtol=0, atol=1e-5)

@@ -1,0 +1,112 @@
+"""The rolling-cache policy equals the full forward step by step; TorchScript export matches eager."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from vint_adapt import ViNT
+from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.inference import ViNTPolicy, export_torchscript, fold_batchnorm, load_torchscript
+from vint_adapt.registry import get_adapter
+
+
+
+@pytest.fixture(autouse=True)
+def _no_fused_attention_fastpath():
+    """Compare the same attention kernels in both models; restore the global switch afterwards."""
+    previous = torch.backends.mha.get_fastpath_enabled()
+    torch.backends.mha.set_fastpath_enabled(False)
+    yield
+    torch.backends.mha.set_fastpath_enabled(previous)
+
+
+def small_vint(context: int = 2) -> ViNT:
+    torch.manual_seed(0)
+    model = ViNT(context_size=context, mha_num_attention_layers=1)
+    # non-trivial BN statistics so BN folding is actually exercised
+    with torch.no_grad():
+        for m in model.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.running_mean.uniform_(-0.2, 0.2)
+                m.running_var.uniform_(0.5, 1.5)
+                m.weight.uniform_(0.5, 1.5)
+                m.bias.uniform_(-0.2, 0.2)
+    return model.eval()
+
+
+def frame_stream(steps: int, seed: int = 0) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 256, size=(steps, 64, 85, 3), dtype=np.uint8)
+
+
+def to_chw(frames: np.ndarray) -> torch.Tensor:
+    return normalize_frames(torch.from_numpy(frames).permute(0, 3, 1, 2))  # [k, 3, H, W]
+
+
+@pytest.mark.parametrize("optimize", [True, False])
+def test_policy_equals_full_forward_over_steps_image_goal(optimize: bool) -> None:
+    model = small_vint(context=2)
+    policy = ViNTPolicy(model, optimize=optimize)
+    stream = frame_stream(4)
+    goal = frame_stream(1, seed=9)[0]
+    frames = to_chw(stream)
+    goal_t = to_chw(goal[None])
+    for t in range(len(stream)):
+        dist, actions = policy.step(stream[t], goal)
+        window = [frames[0] if i < 0 else frames[i] for i in range(t - 2, t + 1)]
+        with torch.no_grad():
+            d_ref, a_ref = model(torch.cat(window, dim=0)[None], goal_t)
+        torch.testing.assert_close(dist, d_ref, rtol=0, atol=1e-5)
+        torch.testing.assert_close(actions, a_ref, rtol=0, atol=1e-5)
+    policy.reset()
+    d_again, _ = policy.step(stream[0], goal)
+    with torch.no_grad():
+        d_first, _ = model(frames[0].repeat(3, 1, 1)[None], goal_t)
+    torch.testing.assert_close(d_again, d_first, rtol=0, atol=1e-5)
+
+
+def test_policy_gps_batch_of_envs() -> None:
+    model = small_vint(context=1)
+    model.set_goal_encoder(get_adapter("gps")(token_dim=512))
+    model.eval()
+    policy = ViNTPolicy(model)
+    stream = to_chw(frame_stream(4)).reshape(2, 2, 3, 64, 85)  # 2 steps x 2 envs
+    goal = torch.tensor([[1.0, 0.5], [2.0, -1.0]])
+    policy.step(stream[0], goal)
+    dist, actions = policy.step(stream[1], goal)
+    with torch.no_grad():
+        d_ref, a_ref = model(torch.cat([stream[0], stream[1]], dim=1), goal)
+    torch.testing.assert_close(actions, a_ref, rtol=0, atol=1e-5)
+    torch.testing.assert_close(dist, d_ref, rtol=0, atol=1e-5)
+
+
+def test_policy_leaves_callers_model_untouched() -> None:
+    model = small_vint(context=1)
+    keys = list(model.state_dict())
+    ViNTPolicy(model)
+    assert list(model.state_dict()) == keys
+
+
+def test_fold_batchnorm_is_exact_in_eval() -> None:
+    import copy
+
+    model = small_vint(context=1)
+    folded = fold_batchnorm(copy.deepcopy(model))
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in folded.modules())
+    obs, goal = torch.randn(2, 6, 64, 85), torch.randn(2, 3, 64, 85)
+    with torch.no_grad():
+        torch.testing.assert_close(folded(obs, goal)[1], model(obs, goal)[1], rtol=0, atol=1e-5)
+
+
+def test_torchscript_export_matches_eager(tmp_path) -> None:
+    model = small_vint(context=1)
+    path = tmp_path / "vint.pt"
+    export_torchscript(model, str(path))
+    loaded = load_torchscript(str(path))
+    obs, goal = torch.randn(3, 6, 64, 85), torch.randn(3, 3, 64, 85)
+    with torch.no_grad():
+        d0, a0 = model(obs, goal)
+        d1, a1 = loaded(obs, goal)
+    torch.testing.assert_close(d1, d0, rtol=0, atol=1e-5)
+    torch.testing.assert_close(a1, a0, rtol=0, atol=1e-5)

@@ -1,0 +1,152 @@
+"""Every training regime runs through the real Hydra entry point on tiny collected data."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+from tests.conftest import TINY, run_cli
+from vint_adapt.training.build import load_model
+
+REGIMES = ["image_finetune", "frozen_encoder", "scratch", "gps_adapt", "command_adapt"]
+
+
+def _state(model: torch.nn.Module, prefix: str) -> dict[str, torch.Tensor]:
+    return {k: v for k, v in model.state_dict().items() if k.startswith(prefix)}
+
+
+def _same(a: dict[str, torch.Tensor], b: dict[str, torch.Tensor]) -> bool:
+    return a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+@pytest.fixture(scope="module")
+def regime_sweep(workspace: Path, tiny_backbone: Path) -> dict[str, Path]:
+    sweep = workspace / "sweep_regimes"
+    run_cli(
+        "-m", f"task={','.join(REGIMES)}", *TINY, f"backbone.checkpoint={tiny_backbone}",
+        f"paths.cache_dir={workspace / '.cache'}", f"hydra.sweep.dir={sweep}", cwd=workspace,
+    )
+    jobs = {}
+    for job in sorted(p for p in sweep.iterdir() if p.is_dir() and p.name.isdigit()):
+        jobs[json.loads((job / "summary.json").read_text())["task"]] = job
+    return jobs
+
+
+def test_each_regime_writes_config_metrics_and_checkpoints(regime_sweep: dict[str, Path]) -> None:
+    assert sorted(regime_sweep) == sorted(REGIMES)
+    for task, job in regime_sweep.items():
+        summary = json.loads((job / "summary.json").read_text())
+        assert summary["global_steps"] == 2, task
+        assert (job / "resolved_config.yaml").read_text().count(f"name: {task}") >= 1
+        assert (job / "checkpoints" / "last.ckpt").is_file(), task
+        assert (job / "model.pt").is_file(), task
+        rows = list(csv.DictReader(open(job / "csv" / "metrics.csv")))
+        losses = [float(r["train/total_loss_step"]) for r in rows if r.get("train/total_loss_step")]
+        assert losses and all(l == l and l < 1e6 for l in losses), task  # finite, logged
+        assert any(r.get("val/total_loss") for r in rows), f"{task}: no validation metrics"
+        load_model(job / "model.pt")  # every run's output rebuilds from the weights-only file
+
+
+def test_pretrained_regimes_start_from_the_backbone_and_scratch_does_not(
+    regime_sweep: dict[str, Path], tiny_backbone: Path
+) -> None:
+    base = load_model(tiny_backbone)
+    summaries = {t: json.loads((j / "summary.json").read_text()) for t, j in regime_sweep.items()}
+    assert summaries["scratch"]["trainable_params"] == summaries["image_finetune"]["trainable_params"]
+    # 2 steps at lr 1e-4 keep a fine-tuned model within ~2e-4 of its start; scratch is another random init
+    for task in ("image_finetune", "scratch"):
+        model = load_model(regime_sweep[task] / "model.pt")
+        delta = (model.decoder.output_layers[0].weight - base.decoder.output_layers[0].weight).abs().max()
+        if task == "scratch":
+            assert delta > 0.01
+        else:
+            assert 0 < delta < 1e-3
+    gps = load_model(regime_sweep["gps_adapt"] / "model.pt")
+    assert type(gps.goal_encoder).__name__ == "GPSAdapter"
+
+
+def test_frozen_encoder_keeps_encoders_bit_identical(regime_sweep: dict[str, Path], tiny_backbone: Path) -> None:
+    base = load_model(tiny_backbone)
+    tuned = load_model(regime_sweep["frozen_encoder"] / "model.pt")
+    for prefix in ("obs_encoder.", "goal_encoder."):  # weights *and* BN running statistics
+        assert _same(_state(base, prefix), _state(tuned, prefix)), prefix
+    assert not torch.equal(base.action_predictor[0].weight, tuned.action_predictor[0].weight)
+    ckpt = torch.load(regime_sweep["frozen_encoder"] / "checkpoints" / "last.ckpt", weights_only=False)
+    n_trainable = sum(1 for k in ckpt["state_dict"] if not k.startswith(("model.obs_encoder", "model.goal_encoder"))
+                      and not k.startswith("model.decoder.sa_layer") and not k.endswith(("running_mean", "running_var", "num_batches_tracked", "pos_enc")))
+    assert len(ckpt["optimizer_states"][0]["state"]) == n_trainable  # no optimizer state for frozen parts
+
+
+def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone: Path) -> None:
+    run_dir = workspace / "gps_adapter_only"
+    run_cli("task=gps_adapt", "task.freeze=[backbone]", *TINY, f"backbone.checkpoint={tiny_backbone}",
+            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
+    base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
+    for prefix in ("obs_encoder.", "compress_obs_enc.", "decoder.", "dist_predictor.", "action_predictor."):
+        assert _same(_state(base, prefix), _state(tuned, prefix)), prefix
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["trainable_params"] == sum(p.numel() for p in tuned.goal_encoder.parameters())
+    # only what trained is saved separately, on top of the referenced backbone, and rebuilds identically
+    partial = torch.load(run_dir / "trained_parts.pt", weights_only=True)
+    assert partial["base_checkpoint"] == str(tiny_backbone)
+    assert all(k.startswith("goal_encoder.") for k in partial["state_dict"])
+    rebuilt = load_model(run_dir / "trained_parts.pt")
+    assert _same(rebuilt.state_dict(), tuned.state_dict())
+
+
+def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backbone: Path) -> None:
+    tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
+    common = [*tiny, "trainer.max_epochs=3", "trainer.limit_train_batches=3",
+              f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+              "task=image_finetune"]
+    straight_dir, killed_dir = workspace / "resume_straight", workspace / "resume_killed"
+    run_cli(*common, f"hydra.run.dir={straight_dir}", cwd=workspace)
+
+    proc = subprocess.Popen([sys.executable, "-m", "vint_adapt", *common, f"hydra.run.dir={killed_dir}"],
+                            cwd=workspace, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    first_epoch = killed_dir / "checkpoints" / "last.ckpt"
+    deadline = time.time() + 300
+    while not list((killed_dir / "checkpoints").glob("best-epoch=1*")) and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)  # let epoch 1's checkpoints finish writing; epoch 2 (several seconds) is cut short
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    assert first_epoch.is_file() and not (killed_dir / "model.pt").exists()
+
+    run_cli(*common, f"hydra.run.dir={killed_dir}", "task.resume=auto", cwd=workspace)
+    a, b = load_model(straight_dir / "model.pt"), load_model(killed_dir / "model.pt")
+    for key, value in a.state_dict().items():
+        torch.testing.assert_close(b.state_dict()[key], value, rtol=0, atol=1e-6, msg=key)
+
+
+def test_wrong_types_and_unknown_choices_are_clear_errors(workspace: Path) -> None:
+    bad_type = run_cli("trainer.max_steps=abc", cwd=workspace, check=False)
+    assert bad_type.returncode != 0 and "max_steps" in bad_type.stderr
+    unknown_task = run_cli("task=nope", cwd=workspace, check=False)
+    assert unknown_task.returncode != 0 and "gps_adapt" in unknown_task.stderr and "scratch" in unknown_task.stderr
+    unknown_freeze = run_cli("task.freeze=[wheels]", cwd=workspace, check=False)
+    assert "task.freeze" in unknown_freeze.stderr and "obs_encoder" in unknown_freeze.stderr
+    unknown_key = run_cli("data.hourz=1", cwd=workspace, check=False)
+    assert unknown_key.returncode != 0 and "hourz" in unknown_key.stderr
+    unknown_adapter = run_cli("adapter.name=sonar", *TINY, "task.init=scratch", f"paths.cache_dir={workspace / '.cache'}",
+                              cwd=workspace, check=False)
+    assert unknown_adapter.returncode != 0
+    assert "sonar" in unknown_adapter.stderr and "gps" in unknown_adapter.stderr and "command" in unknown_adapter.stderr
+
+
+def test_missing_backbone_names_the_command(workspace: Path) -> None:
+    proc = run_cli("task=gps_adapt", "task.auto_pretrain=false", *TINY, f"paths.cache_dir={workspace / 'empty_cache'}",
+                   cwd=workspace, check=False)
+    assert proc.returncode != 0
+    assert "python -m vint_adapt task=pretrain" in proc.stderr

@@ -1,0 +1,108 @@
+"""Goals at evaluation time: the route point ~1.5 s ahead, handed to the task spec as a :class:`GoalContext`.
+
+One :class:`GoalProvider` serves every task spec through :meth:`TaskSpec.eval_goal`:
+
+* goal point = the route point ``horizon_s * cruise_speed`` metres of arc length ahead of the route point
+  closest to the ego (clamped to the route end), with the route heading there;
+* ``position``: that point in the ego frame, normalised by the task spec;
+* ``routing``: the command the task spec derives from it;
+* ``image`` (or any spec with ``needs_goal_frame = True``): the egocentric frame rendered at that route pose
+  by the env's own :class:`~vint_adapt.sim.camera.EgoCamera`. It is drawn from the **static map only**
+  (no traffic, no parked cars, no ego): the goal is a place, not a moment, and a goal photo taken "in the
+  future" could not know where traffic will be.
+
+World / robot frame conventions are those of :mod:`vint_adapt.geometry`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from vint_adapt.geometry import sim_to_world
+from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.tasks.base import GoalContext, TaskSpec
+
+GOAL_HORIZON_S = 1.5
+
+
+def needs_goal_frame(spec: TaskSpec) -> bool:
+    """Whether ``spec.eval_goal`` needs a rendered goal frame (image goals, or specs that say so)."""
+    flag = getattr(spec, "needs_goal_frame", None)
+    if flag is not None:
+        return bool(flag)
+    from vint_adapt.tasks.image import ImageTask
+
+    return isinstance(spec, ImageTask)
+
+
+def route_goal_pose(env: Any, horizon_m: float) -> tuple[np.ndarray, float, np.ndarray, float]:
+    """Goal pose ``horizon_m`` along the route from the ego's projection: (world xy, world yaw, sim xy, sim heading)."""
+    route = env.route
+    s = min(float(env.progress) + float(horizon_m), float(route.length))
+    position_sim, heading_sim = route.pose_at(s)
+    position_world, yaw_world = sim_to_world(position_sim, heading_sim)
+    return position_world, float(yaw_world), np.asarray(position_sim), float(heading_sim)
+
+
+class GoalProvider:
+    """Makes the batched goal input of a task spec for the current state of a :class:`TownEnv`.
+
+    ``provider(env) -> goal`` (batch of 1, ready for the model: image goals ImageNet-normalised float
+    ``[1, 3, H, W]``, positions float ``[1, 2]``, commands int64 ``[1]``). :attr:`last_context` keeps the
+    :class:`GoalContext` of the last call (for pictures and tests).
+    """
+
+    def __init__(self, spec: TaskSpec, normalizer: float, cruise_speed: float,
+                 horizon_s: float = GOAL_HORIZON_S) -> None:
+        self.spec = spec
+        self.normalizer = float(normalizer)
+        self.horizon_m = float(horizon_s) * float(cruise_speed)
+        self.render_frame = needs_goal_frame(spec)
+        self.last_context: GoalContext | None = None
+
+    def context(self, env: Any) -> GoalContext:
+        """The :class:`GoalContext` for ``env`` now (renders the goal frame when the spec needs one)."""
+        ego_position, ego_yaw = env.ego_pose()
+        goal_position, goal_yaw, goal_sim, heading_sim = route_goal_pose(env, self.horizon_m)
+        frame = env.camera.render(goal_sim, heading_sim, ()) if self.render_frame else None
+        return GoalContext(ego_position=np.asarray(ego_position, dtype=np.float64), ego_yaw=float(ego_yaw),
+                           goal_position=goal_position, goal_yaw=goal_yaw, normalizer=self.normalizer,
+                           goal_frame=frame)
+
+    def __call__(self, env: Any) -> Any:
+        ctx = self.context(env)
+        try:
+            goal = self.spec.eval_goal(ctx)
+        except ValueError:
+            if self.render_frame:
+                raise
+            # a spec that needs a frame but does not say so: render from now on
+            self.render_frame = True
+            ctx = self.context(env)
+            goal = self.spec.eval_goal(ctx)
+        self.last_context = ctx
+        return batch_goal(goal)
+
+
+def prepare_goal(goal: Any) -> Any:
+    """Same rule as :func:`vint_adapt.training.module.prepare_goal` (uint8 image goals are ImageNet-normalised,
+    everything else passes through), without importing Lightning into evaluation."""
+    if isinstance(goal, torch.Tensor) and goal.dtype == torch.uint8:
+        return normalize_frames(goal)
+    return goal
+
+
+def batch_goal(goal: Any) -> Any:
+    """Add the batch dimension to an unbatched task-spec goal and normalise uint8 image goals."""
+    if isinstance(goal, torch.Tensor):
+        return prepare_goal(goal.unsqueeze(0))
+    if isinstance(goal, np.ndarray):
+        return prepare_goal(torch.from_numpy(goal).unsqueeze(0))
+    if isinstance(goal, dict):
+        return {k: batch_goal(v) for k, v in goal.items()}
+    if isinstance(goal, (tuple, list)):
+        return type(goal)(batch_goal(v) for v in goal)
+    return goal

@@ -1,0 +1,127 @@
+"""Evaluation pictures: the rollout map (routes, driven paths, failures) and an egocentric frame strip.
+
+* :func:`rollout_picture` — the town map (flat colours) with, per episode, the route (thin, light) and the
+  driven path (thick, one colour per episode), a start dot, and the end marked: a green ring for an arrival,
+  a red cross for a collision, an orange cross for leaving the road, a grey square for a time-out.
+* :func:`frame_strip` — up to ``max_frames`` egocentric frames of one episode, enlarged, with the policy's
+  waypoints drawn (robot frame -> pixels through the camera geometry), as a PNG grid and an animated GIF.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from vint_adapt.geometry import world_to_sim
+
+MAP_PIXELS = 800
+EPISODE_COLORS = [(30, 90, 230), (220, 120, 0), (150, 40, 190), (0, 160, 160), (200, 30, 120), (90, 140, 20),
+                  (120, 80, 40), (20, 20, 20)]
+FAILURE_COLORS = {"collision": (230, 20, 20), "off_road": (255, 140, 0), "timeout": (120, 120, 120)}
+
+
+def _flat_raster(town: Any) -> Any:
+    from vint_adapt.sim.raster import rasterize
+    from vint_adapt.sim.towns import Town
+
+    x0, y0, x1, y1 = town.bounds
+    flat = Town(dataclasses.replace(town.config, texture=0.0)) if town.config.texture else town
+    return rasterize(flat, max(x1 - x0, y1 - y0) / MAP_PIXELS)
+
+
+def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], path: str | Path,
+                    title: str = "") -> Path:
+    """Write the rollout map PNG of a run (see module docstring); ``traces`` hold world-frame polylines."""
+    raster = _flat_raster(town)
+    image = Image.fromarray(raster.image).convert("RGB")
+    draw = ImageDraw.Draw(image)
+
+    def px(points_world: np.ndarray) -> list[tuple[float, float]]:
+        sim = world_to_sim(np.asarray(points_world, dtype=np.float64).reshape(-1, 2), 0.0)[0]
+        return [tuple(p) for p in raster.to_pixels(sim).tolist()]
+
+    for k, trace in enumerate(traces):
+        color = EPISODE_COLORS[k % len(EPISODE_COLORS)]
+        light = tuple(int(0.4 * c + 0.6 * 255) for c in color)
+        route = px(trace.route)
+        if len(route) > 1:
+            draw.line(route, fill=light, width=5)
+        driven = px(trace.path)
+        if len(driven) > 1:
+            draw.line(driven, fill=color, width=2)
+        sx, sy = driven[0]
+        draw.ellipse([sx - 4, sy - 4, sx + 4, sy + 4], fill=color, outline=(0, 0, 0))
+        ex, ey = driven[-1]
+        if trace.arrived:
+            draw.ellipse([ex - 7, ey - 7, ex + 7, ey + 7], outline=(20, 170, 20), width=3)
+        elif trace.failure:
+            fx, fy = px(trace.failure_position)[0] if trace.failure_position is not None else (ex, ey)
+            fill = FAILURE_COLORS.get(trace.failure, (0, 0, 0))
+            draw.line([(fx - 7, fy - 7), (fx + 7, fy + 7)], fill=fill, width=4)
+            draw.line([(fx - 7, fy + 7), (fx + 7, fy - 7)], fill=fill, width=4)
+        else:
+            fill = FAILURE_COLORS["timeout"]
+            draw.rectangle([ex - 5, ey - 5, ex + 5, ey + 5], outline=fill, width=3)
+        draw.text((sx + 6, sy - 6), str(k), fill=(0, 0, 0))
+    lines = [title] if title else []
+    for k, result in enumerate(results):
+        lines.append(f"ep {k} (seed {result.seed}): success {result.success:.2f}, in-lane {result.in_lane:.2f}, "
+                     f"{result.failure or 'arrived'}")
+    draw.rectangle([4, 4, 12 + 6 * max((len(s) for s in lines), default=0), 8 + 12 * len(lines)], fill=(255, 255, 255))
+    for i, line in enumerate(lines):
+        draw.text((8, 6 + 12 * i), line, fill=(0, 0, 0))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    image.save(path)
+    return path
+
+
+def waypoints_to_pixels(waypoints: np.ndarray, height: int, width: int, scale: float) -> np.ndarray:
+    """Robot-frame metric points ``[N, 2]`` (x forward, y left) -> (col, row) pixels of the egocentric frame."""
+    from vint_adapt.sim.camera import EGO_ROW_FRACTION
+
+    waypoints = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
+    row = EGO_ROW_FRACTION * height - waypoints[:, 0] / scale
+    col = width / 2 - waypoints[:, 1] / scale
+    return np.stack([col, row], axis=1)
+
+
+def _annotated(obs: np.ndarray, waypoints: np.ndarray | None, scale: float, zoom: int) -> Image.Image:
+    h, w = obs.shape[:2]
+    image = Image.fromarray(obs).resize((w * zoom, h * zoom), Image.Resampling.NEAREST)
+    if waypoints is not None and len(waypoints):
+        draw = ImageDraw.Draw(image)
+        pts = np.vstack([np.zeros((1, 2)), waypoints])
+        pix = waypoints_to_pixels(pts, h, w, scale) * zoom
+        draw.line([tuple(p) for p in pix.tolist()], fill=(0, 255, 0), width=2)
+        for cx, cy in pix[1:].tolist():
+            draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(255, 0, 0), outline=(0, 0, 0))
+    return image
+
+
+def frame_strip(frames: Sequence[tuple[np.ndarray, np.ndarray | None]], scale: float, png_path: str | Path,
+                gif_path: str | Path | None = None, max_frames: int = 16, zoom: int = 3, cols: int = 8) -> tuple[Path, Path | None]:
+    """PNG grid (and GIF) of up to ``max_frames`` evenly spaced (frame, waypoints) pairs with waypoints drawn."""
+    if not frames:
+        raise ValueError("no frames to draw")
+    picks = np.unique(np.linspace(0, len(frames) - 1, min(max_frames, len(frames))).round().astype(int))
+    images = [_annotated(frames[i][0], frames[i][1], scale, zoom) for i in picks]
+    w, h = images[0].size
+    pad = 4
+    cols = min(cols, len(images))
+    rows = int(np.ceil(len(images) / cols))
+    sheet = Image.new("RGB", (cols * (w + pad) + pad, rows * (h + pad) + pad), (255, 255, 255))
+    for k, image in enumerate(images):
+        r, c = divmod(k, cols)
+        sheet.paste(image, (pad + c * (w + pad), pad + r * (h + pad)))
+    png_path = Path(png_path)
+    png_path.parent.mkdir(parents=True, exist_ok=True)
+    sheet.save(png_path)
+    if gif_path is not None:
+        gif_path = Path(gif_path)
+        images[0].save(gif_path, save_all=True, append_images=images[1:], duration=250, loop=0)
+    return png_path, gif_path

@@ -1,0 +1,485 @@
+"""Closed-loop evaluation in a town: a policy at 4 Hz, a waypoint controller at 20 Hz, metrics and pictures.
+
+Entry points:
+
+* :func:`evaluate_from_config` ``(cfg, checkpoint, out_dir) -> summary`` — what ``python -m vint_adapt
+  task=evaluate`` and the training recipes (``task.evaluate_after``) call.
+* :func:`evaluate` ``(town, policy, settings, out_dir) -> summary`` — the same from Python, with a
+  :class:`Policy` object or ``"oracle"`` / ``"straight"`` / a model file path.
+
+Each episode ``i`` uses seed ``eval.seed + i``: the route (drawn from ``numpy.random.default_rng(seed)``,
+cut to the first lanes reaching ``eval.route_length``), the start (the route's start at cruise speed) and the
+traffic (``env.reset(seed=seed)``) depend only on the seed, so two models see the same episodes.
+
+Per policy step the policy gets the current frame (a model keeps the last P+1 frames; at the episode start
+the queue is the first frame repeated) and a goal from :class:`~vint_adapt.evaluation.goals.GoalProvider`;
+its waypoints are un-normalised with the model file's ``metric_waypoint_spacing * waypoint_spacing`` and
+tracked by :class:`~vint_adapt.evaluation.controller.WaypointController` on every simulation step.
+
+Town: with ``task=evaluate`` the town is ``env=`` (``cfg.env``); after training it is ``eval.env``
+(default ``test``, the held-out town; null = the training ``env``).
+
+Files written into ``out_dir``: ``summary.json`` (schema below), ``episodes.csv``
+(:class:`~vint_adapt.evaluation.metrics.EpisodeResult` rows), and with ``eval.pictures``: ``rollout.png``
+(map, routes, driven paths, failures marked), ``frames.png`` + ``frames.gif`` (first episode's egocentric
+view with the predicted waypoints).
+
+Summary keys (stable; :data:`SUMMARY_KEYS`):
+
+=================== =====================================================================================
+``schema``           ``"vint_adapt.eval/1"``
+``policy``           ``checkpoint`` | ``oracle`` | ``straight`` | a custom policy's name
+``checkpoint``       model file path, or null
+``task``             the model file's training recipe name, or null
+``goal``             task-spec name the goals were made with (``image`` / ``position`` / ``routing`` / ...),
+                     ``route`` for oracle and straight
+``town``             town config name; ``town_role`` its role
+``episodes``         number of episodes; ``seed`` the first seed; ``max_steps``; ``route_length`` (requested
+                     minimum, m); ``mean_route_length`` (m, actual)
+``success``          mean fraction of the route completed before a collision / leaving the road (1 if arrived)
+``in_lane``          mean fraction of time the car body is inside the route lane
+``collision_rate``   fraction of episodes ending in a collision
+``offroad_rate``     fraction of episodes that left the road (|offset| > ``offroad_limit``)
+``timeout_rate``     fraction of episodes that reached ``max_steps`` without arriving or failing
+``arrival_rate``     fraction of episodes that reached the route end without a failure
+``progress``         mean route progress fraction at the end of the episode
+``steps``            total policy steps; ``steps_per_s`` policy steps per wall second (sim + policy +
+                     controller); ``policy_ms`` mean ms per policy call; ``wall_s`` episode loop seconds
+``settings``         the evaluation settings used; ``files`` the written files (name -> path)
+=================== =====================================================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from vint_adapt.evaluation.controller import ControllerConfig, WaypointController
+from vint_adapt.evaluation.goals import GOAL_HORIZON_S, GoalProvider
+from vint_adapt.evaluation.metrics import EpisodeResult, EvalMetrics, write_episodes_csv
+from vint_adapt.geometry import sim_to_world, to_robot_frame
+
+SCHEMA = "vint_adapt.eval/1"
+SUMMARY_KEYS = (
+    "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "episodes", "seed", "max_steps",
+    "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
+    "arrival_rate", "progress", "steps", "steps_per_s", "policy_ms", "wall_s", "settings", "files",
+)
+DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = cruise_speed / DATA_FPS
+SIM_HZ = 20
+MODEL_FILE = "model.pt"
+
+
+# ------------------------------------------------------------------------------------------------ settings
+@dataclass
+class EvalSettings:
+    """Evaluation settings (the ``eval`` config node; see :class:`vint_adapt.config.EvalConfig`)."""
+
+    episodes: int = 5
+    seed: int = 1000
+    max_steps: int = 240
+    route_length: float = 150.0
+    pictures: bool = True
+    traffic: bool = True
+    stop_on_failure: bool = True
+    goal_horizon_s: float = GOAL_HORIZON_S
+    oracle_horizon: int = 5  # waypoints the oracle / straight policies give (model: its len_traj_pred)
+    image_size: tuple[int, int] = (64, 85)
+    strip_frames: int = 16
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+
+    @classmethod
+    def from_config(cls, eval_cfg: Any, image_size: Any = None) -> EvalSettings:
+        """From an ``eval`` config node (missing keys keep their defaults)."""
+        def get(key: str, default: Any) -> Any:
+            value = getattr(eval_cfg, key, None) if eval_cfg is not None else None
+            return default if value is None else value
+
+        base = cls()
+        controller = ControllerConfig(**{f.name: get(f.name, getattr(base.controller, f.name))
+                                         for f in dataclasses.fields(ControllerConfig)})
+        kwargs = {f.name: get(f.name, getattr(base, f.name)) for f in dataclasses.fields(cls)
+                  if f.name not in ("controller", "image_size")}
+        size = tuple(int(v) for v in image_size) if image_size is not None else base.image_size
+        settings = cls(**kwargs, image_size=size, controller=controller)
+        settings.episodes, settings.seed, settings.max_steps = int(settings.episodes), int(settings.seed), \
+            int(settings.max_steps)
+        return settings
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly dict."""
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+
+# ------------------------------------------------------------------------------------------------ policies
+class Policy:
+    """A closed-loop policy: ``plan(env, obs)`` -> robot-frame waypoints ``[H, 2]`` in metres (x fwd, y left).
+
+    Returning None drives straight. ``last_goal_frame`` may hold an image goal (pictures only).
+    """
+
+    name = "policy"
+    goal: str | None = None
+    policy_hz = 4
+
+    def reset(self, env: Any) -> None:
+        """Called after each ``env.reset``."""
+
+    def plan(self, env: Any, obs: np.ndarray) -> np.ndarray | None:
+        raise NotImplementedError
+
+
+class OraclePolicy(Policy):
+    """Waypoints from the route itself: ``horizon`` route points ``spacing`` metres apart ahead of the ego."""
+
+    name, goal = "oracle", "route"
+
+    def __init__(self, spacing: float, horizon: int = 5) -> None:
+        self.spacing, self.horizon = float(spacing), int(horizon)
+
+    def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
+        route = env.route
+        s = float(env.progress) + self.spacing * np.arange(1, self.horizon + 1)
+        points = np.array([route.pose_at(v)[0] for v in s])
+        world = sim_to_world(points, 0.0)[0]
+        position, yaw = env.ego_pose()
+        return to_robot_frame(world, position, yaw)
+
+
+class StraightPolicy(Policy):
+    """No steering: waypoints straight ahead (the controller then steers exactly 0) at cruise speed."""
+
+    name, goal = "straight", "route"
+
+    def __init__(self, spacing: float, horizon: int = 5) -> None:
+        self.spacing, self.horizon = float(spacing), int(horizon)
+
+    def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
+        return np.stack([self.spacing * np.arange(1, self.horizon + 1), np.zeros(self.horizon)], axis=1)
+
+
+class ModelPolicy(Policy):
+    """A ViNT model with a task spec's goals.
+
+    With ``cache=True`` (default) it steps :class:`vint_adapt.inference.ViNTPolicy` (each frame encoded once,
+    BN folded; same outputs as the full forward up to rounding); otherwise it runs the plain
+    ``model(obs_img, goal)`` under ``torch.no_grad`` on a queue of the last P+1 frames. Either way the
+    context at the episode start is the first frame repeated.
+    """
+
+    name = "checkpoint"
+
+    def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
+                 goal_horizon_s: float = GOAL_HORIZON_S, goal_name: str | None = None, cache: bool = True,
+                 policy_hz: int = 4) -> None:
+        self.model = model.eval()
+        self.spec = spec
+        self.goal = goal_name or getattr(spec, "name", None)
+        self.normalizer = float(normalizer)
+        self.goals = GoalProvider(spec, normalizer, cruise_speed, goal_horizon_s)
+        self.context = int(model.context_size) + 1
+        self.policy_hz = int(policy_hz)
+        self.stepper = None
+        if cache:
+            try:
+                from vint_adapt.inference import ViNTPolicy
+
+                self.stepper = ViNTPolicy(model)
+            except Exception as exc:  # noqa: BLE001 - any failure: fall back to the plain forward
+                import warnings
+
+                warnings.warn(f"feature-cache stepper unavailable ({type(exc).__name__}: {exc}); "
+                              "using the plain model forward", stacklevel=2)
+        self._frames: deque = deque(maxlen=self.context)
+        self.last_dist: float | None = None
+        self.last_goal_frame: np.ndarray | None = None
+
+    def reset(self, env: Any) -> None:
+        self._frames.clear()
+        if self.stepper is not None:
+            self.stepper.reset()
+
+    @torch.no_grad()
+    def predict(self, obs: np.ndarray, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist [1, 1], normalised actions [1, H, 4 or 2]) for the new frame ``obs`` and a batched goal."""
+        if self.stepper is not None:
+            return self.stepper.step(obs, goal)
+        from vint_adapt.data.transforms import frames_to_channels, normalize_frames
+
+        if not self._frames:
+            self._frames.extend([obs] * self.context)
+        else:
+            self._frames.append(obs)
+        obs_img = normalize_frames(frames_to_channels(np.stack(self._frames))[None])
+        return self.model(obs_img, goal)
+
+    def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
+        goal = self.goals(env)
+        dist, actions = self.predict(obs, goal)
+        self.last_dist = float(dist.reshape(-1)[0])
+        ctx = self.goals.last_context
+        self.last_goal_frame = None if ctx is None else ctx.goal_frame
+        return actions[0, :, :2].double().numpy() * self.normalizer
+
+
+# ------------------------------------------------------------------------------------------------ episodes
+def episode_route(town: Any, seed: int, route_length: float) -> list:
+    """The route of an episode: a random route of ``seed``, cut to the first lanes reaching ``route_length``."""
+    rng = np.random.default_rng(seed)
+    lanes = town.random_route(rng, min_length=route_length)
+    cut, total = [], 0.0
+    for index in lanes:
+        cut.append(index)
+        total += town.lane(index).length
+        if total >= route_length:
+            break
+    return cut
+
+
+class _Recorder:
+    """Wraps the controller; samples the per-simulation-step state metrics before each control call."""
+
+    def __init__(self, controller: WaypointController) -> None:
+        from vint_adapt.sim.env import half_extent_across
+
+        self.controller = controller
+        self._extent = half_extent_across
+        self.body = self.centre = self.samples = 0
+        self.offset_sum = self.speed_sum = 0.0
+
+    def __call__(self, env: Any) -> np.ndarray:
+        offset = abs(float(env.lateral_offset))
+        half_width = env.config.lane_width / 2
+        across = self._extent(env.ego, float(env.route.heading[env.route_sample]))
+        self.body += offset + across <= half_width
+        self.centre += offset <= half_width
+        self.offset_sum += offset
+        self.speed_sum += float(env.ego.speed)
+        self.samples += 1
+        return self.controller(env)
+
+
+@dataclass
+class EpisodeTrace:
+    """What the pictures need of an episode (world frame)."""
+
+    route: np.ndarray  # [N, 2]
+    path: np.ndarray  # [T, 2] driven positions, one per policy step
+    failure: str
+    failure_position: np.ndarray | None
+    arrived: bool
+    frames: list = field(default_factory=list)  # first episode: (obs uint8 [H, W, 3], waypoints [H, 2] or None)
+
+
+def run_episode(env: Any, policy: Policy, controller: WaypointController, settings: EvalSettings, index: int,
+                record_frames: bool = False) -> tuple[EpisodeResult, EpisodeTrace]:
+    """Drive one episode (seed ``settings.seed + index``) and measure it."""
+    seed = settings.seed + index
+    route = episode_route(env.town, seed, settings.route_length)
+    start = time.perf_counter()
+    obs, info = env.reset(seed=seed, options={"route": route})
+    policy.reset(env)
+    controller.reset()
+    recorder = _Recorder(controller)
+    path = [np.asarray(info["position"], dtype=np.float64)]
+    frames: list = []
+    failure, failure_progress, failure_position = "", None, None
+    policy_time, steps, arrived = 0.0, 0, False
+    for _ in range(settings.max_steps):
+        t0 = time.perf_counter()
+        waypoints = policy.plan(env, obs)
+        policy_time += time.perf_counter() - t0
+        if record_frames:
+            frames.append((obs, None if waypoints is None else np.asarray(waypoints)[:, :2].copy()))
+        position, yaw = env.ego_pose()
+        controller.set_waypoints(waypoints, position, yaw)
+        obs, _, _, _, info = env.drive(recorder)
+        steps += 1
+        path.append(np.asarray(info["position"], dtype=np.float64))
+        event = "collision" if info["collision"] else "off_road" if info["off_road"] else ""
+        if event and not failure:
+            failure, failure_progress = event, float(info["progress"])
+            failure_position = path[-1].copy()
+        if info["collision"] or (failure and settings.stop_on_failure):
+            break
+        if info["arrived"]:
+            arrived = not failure
+            break
+    length = float(info["route_length"])
+    progress_m = float(info["progress"])
+    timeout = not failure and not arrived
+    if failure:
+        success = float(np.clip(failure_progress / length, 0.0, 1.0))
+    else:
+        success = 1.0 if arrived else float(np.clip(progress_m / length, 0.0, 1.0))
+    n = max(recorder.samples, 1)
+    result = EpisodeResult(
+        episode=index, seed=seed, route_length=length, success=success, arrived=int(arrived),
+        collision=int(failure == "collision"), off_road=int(failure == "off_road"), timeout=int(timeout),
+        failure=failure or ("timeout" if timeout else ""), in_lane=recorder.body / n, centre_in_lane=recorder.centre / n,
+        progress=float(np.clip(progress_m / length, 0.0, 1.0)), progress_m=progress_m,
+        failure_progress_m=progress_m if failure_progress is None else failure_progress, steps=steps,
+        sim_time=float(info["time"]), mean_speed=recorder.speed_sum / n, mean_abs_offset=recorder.offset_sum / n,
+        wall_s=time.perf_counter() - start, policy_ms=1000.0 * policy_time / max(steps, 1),
+    )
+    trace = EpisodeTrace(route=env.route_polyline(), path=np.stack(path), failure=result.failure if failure else "",
+                         failure_position=failure_position, arrived=arrived, frames=frames)
+    return result, trace
+
+
+# ------------------------------------------------------------------------------------------------ evaluate
+def make_env(town: Any, settings: EvalSettings, policy_hz: int = 4) -> Any:
+    """The evaluation env: failures and time-outs are handled by the runner, not the env."""
+    from vint_adapt.sim.env import TownEnv
+
+    if SIM_HZ % policy_hz:
+        raise ValueError(f"policy rate {policy_hz} Hz does not divide the {SIM_HZ} Hz simulation")
+    return TownEnv(town, image_size=settings.image_size, sim_hz=SIM_HZ, policy_hz=policy_hz,
+                   traffic=settings.traffic, max_steps=None, min_route_length=settings.route_length,
+                   auto_extend_route=False, terminate_off_road=False)
+
+
+def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = None, out_dir: str | Path | None = None,
+             meta: dict[str, Any] | None = None, waypoint_spacing: int = 1) -> dict[str, Any]:
+    """Evaluate ``policy`` (a :class:`Policy`, ``"oracle"``, ``"straight"`` or a model file) in ``town``.
+
+    ``town`` is anything :func:`vint_adapt.sim.towns.resolve_town_config` takes. Writes the files into
+    ``out_dir`` when given; returns the summary (module docstring).
+    """
+    from vint_adapt.sim.towns import resolve_town_config
+
+    settings = settings or EvalSettings()
+    config = resolve_town_config(town)
+    meta = dict(meta or {})
+    if isinstance(policy, (str, Path)):
+        policy, file_meta = make_policy(str(policy), config, settings, waypoint_spacing)
+        meta = {**file_meta, **meta}
+    env = make_env(config, settings, getattr(policy, "policy_hz", 4))
+    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
+    metrics = EvalMetrics()
+    results: list[EpisodeResult] = []
+    traces: list[EpisodeTrace] = []
+    for i in range(settings.episodes):
+        result, trace = run_episode(env, policy, controller, settings, i,
+                                    record_frames=settings.pictures and out_dir is not None and i == 0)
+        metrics.update(result)
+        results.append(result)
+        traces.append(trace)
+    steps = int(sum(r.steps for r in results))
+    wall = float(sum(r.wall_s for r in results))
+    summary: dict[str, Any] = {
+        "schema": SCHEMA, "policy": policy.name, "checkpoint": meta.get("checkpoint"), "task": meta.get("task"),
+        "goal": policy.goal, "town": config.name, "town_role": config.role, "episodes": len(results),
+        "seed": settings.seed, "max_steps": settings.max_steps, "route_length": float(settings.route_length),
+        "mean_route_length": float(np.mean([r.route_length for r in results])) if results else float("nan"),
+        **metrics.compute(),
+        "steps": steps, "steps_per_s": steps / wall if wall > 0 else float("nan"),
+        "policy_ms": float(sum(r.policy_ms * r.steps for r in results) / max(steps, 1)), "wall_s": wall,
+        "settings": settings.to_dict(), "files": {},
+    }
+    if out_dir is not None:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        files = {"episodes_csv": str(write_episodes_csv(out / "episodes.csv", results))}
+        if settings.pictures:
+            from vint_adapt.evaluation.pictures import frame_strip, rollout_picture
+
+            files["rollout_png"] = str(rollout_picture(env.town, traces, results, out / "rollout.png",
+                                                       title=f"{policy.name} in {config.name}"))
+            if traces and traces[0].frames:
+                png, gif = frame_strip(traces[0].frames, env.camera.scale, out / "frames.png", out / "frames.gif",
+                                       max_frames=settings.strip_frames)
+                files["frames_png"], files["frames_gif"] = str(png), str(gif)
+        files["summary_json"] = str(out / "summary.json")
+        summary["files"] = files
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    return summary
+
+
+def resolve_checkpoint(path: str | Path) -> Path:
+    """A run directory (its ``model.pt``) or a model file."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / MODEL_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"no model file at {path} (give a run directory with {MODEL_FILE} or a model file)")
+    return path
+
+
+def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_spacing: int = 1,
+                cache: bool = True) -> tuple[Policy, dict[str, Any]]:
+    """``"oracle"`` / ``"straight"`` / a model file or run directory -> (policy, meta for the summary)."""
+    spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)
+    if kind_or_path == "oracle":
+        return OraclePolicy(spacing, settings.oracle_horizon), {}
+    if kind_or_path == "straight":
+        return StraightPolicy(spacing, settings.oracle_horizon), {}
+    from vint_adapt.checkpoint import load_checkpoint
+    from vint_adapt.registry import get_task
+    from vint_adapt.training.build import load_model
+
+    path = resolve_checkpoint(kind_or_path)
+    payload = load_checkpoint(path)
+    model = load_model(path)
+    goal = payload.get("goal") or "image"
+    spec = get_task(goal)()
+    metric = payload.get("metric_waypoint_spacing")
+    metric = float(metric) if metric is not None else float(town.cruise_speed) / DATA_FPS
+    normalizer = metric * int(payload.get("waypoint_spacing") or waypoint_spacing)
+    fps = payload.get("fps") or DATA_FPS
+    policy_hz = int(round(float(fps)))
+    if policy_hz <= 0 or SIM_HZ % policy_hz or abs(float(fps) - policy_hz) > 1e-6:
+        raise ValueError(f"{path}: model fps {fps} is not a divisor of the {SIM_HZ} Hz simulation")
+    policy = ModelPolicy(model, spec, normalizer, town.cruise_speed, settings.goal_horizon_s, goal, cache=cache,
+                         policy_hz=policy_hz)
+    return policy, {"checkpoint": str(path), "task": payload.get("task")}
+
+
+def evaluation_town(cfg: Any) -> Any:
+    """The town to evaluate in: ``cfg.env`` for ``task=evaluate``; else ``eval.env`` (null = ``cfg.env``)."""
+    from omegaconf import OmegaConf
+
+    from vint_adapt.sim.towns import resolve_town_config
+
+    kind = OmegaConf.select(cfg, "task.kind", default="evaluate")
+    name = OmegaConf.select(cfg, "eval.env", default=None)
+    if kind != "evaluate" and name:
+        return resolve_town_config(str(name))
+    env = cfg.env
+    return resolve_town_config(OmegaConf.to_container(env, resolve=True) if OmegaConf.is_config(env) else env)
+
+
+def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dict[str, Any]:
+    """Hydra entry: evaluate ``checkpoint`` (or ``cfg.checkpoint``), or the ``cfg.policy`` sanity policy.
+
+    Returns the summary (JSON-serialisable; also written with the other files into ``out_dir``).
+    """
+    from omegaconf import OmegaConf
+
+    town = evaluation_town(cfg)
+    settings = EvalSettings.from_config(OmegaConf.select(cfg, "eval"), OmegaConf.select(cfg, "data.image_size"))
+    waypoint_spacing = int(OmegaConf.select(cfg, "data.waypoint_spacing", default=1) or 1)
+    kind = OmegaConf.select(cfg, "policy", default="checkpoint")
+    if kind == "checkpoint":
+        checkpoint = checkpoint or OmegaConf.select(cfg, "checkpoint")
+        if not checkpoint:
+            raise ValueError("policy=checkpoint needs checkpoint=<run dir or model.pt> (or policy=oracle|straight)")
+        target = str(checkpoint)
+    else:
+        target = str(kind)
+    policy, meta = make_policy(target, town, settings, waypoint_spacing)
+    summary = evaluate(town, policy, settings, out_dir, meta=meta)
+    print(f"[vint_adapt] evaluation ({summary['policy']}, goal={summary['goal']}, town={summary['town']}, "
+          f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
+          f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
+          f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
+          f"{summary['steps_per_s']:.1f} steps/s -> {out_dir}")
+    return summary

@@ -1,0 +1,244 @@
+"""Frozen parts cost nothing twice: per-frame EfficientNet features cached on disk, and a ViNT forward on them.
+
+When the observation encoder is frozen, its pooled features depend only on (encoder weights, frame). Each
+dataset frame appears in up to P+1 = 6 context windows and in every epoch, so computing them once and
+training on the cache removes the EfficientNet from the training step entirely (forward *and* backward).
+
+Semantics (the assumption this module states and enforces): a **frozen encoder** means its convolutional
+trunk runs in eval mode (BatchNorm uses its running statistics and they do not drift; no drop-connect) and
+gets no gradient. ViNT's dropout (p=0.2) on the *pooled* features is not part of the trunk: it still follows
+the model's train/eval mode, and the cached path applies it after reading the cache, over the same
+frame-major ``[(P+1)·B, 1280]`` layout as the image path, so with the same seed it draws the same mask.
+:func:`freeze_obs_encoder` puts a model into exactly these semantics, so the image path and the cached path
+train identically (tests/test_feature_cache.py checks a few AdamW steps). ``compress_obs_enc`` (the
+1280→512 linear) stays trainable: the cache holds the 1280-wide pooled features, before it.
+
+Typical use::
+
+    freeze_obs_encoder(model)
+    cache = FrameFeatureCache("~/.cache/vint_adapt/features")
+    feats = cache.get_or_compute(model.obs_encoder, frames_uint8)        # [N, 1280], N dataset frames
+    obs_feats = gather_context(feats, context_frame_index)                # [B, P+1, 1280]
+    dist, actions = forward_from_features(model, obs_feats, goal)         # goal as the goal encoder takes it
+
+The image goal encoder sees ``cat(current, goal)`` pairs, so it cannot be cached per frame: pass the current
+frame as ``obs_current`` (for adapters such as GPS / command it is ignored and may be ``None``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from vint_adapt.data.transforms import IMAGENET_MEAN, IMAGENET_STD, normalize_frames
+
+CACHE_FORMAT_VERSION = 1
+
+
+# --------------------------------------------------------------------------------------------- fingerprints
+def encoder_fingerprint(encoder: nn.Module) -> str:
+    """SHA-256 over the encoder's class, every state_dict key, dtype, shape and value (weights and BN stats)."""
+    h = hashlib.sha256()
+    h.update(f"v{CACHE_FORMAT_VERSION}|{type(encoder).__module__}.{type(encoder).__qualname__}".encode())
+    for key, value in encoder.state_dict().items():
+        t = value.detach().to("cpu").contiguous().reshape(-1)
+        h.update(f"|{key}|{t.dtype}|{tuple(value.shape)}|".encode())
+        h.update(t.view(torch.uint8).numpy().tobytes() if t.numel() else b"")
+    return h.hexdigest()
+
+
+def frames_fingerprint(frames: np.ndarray | torch.Tensor) -> str:
+    """SHA-256 over the frames' dtype, shape and bytes (plus the normalisation constants used)."""
+    array = frames.detach().cpu().numpy() if isinstance(frames, torch.Tensor) else np.asarray(frames)
+    array = np.ascontiguousarray(array)
+    h = hashlib.sha256()
+    h.update(f"{array.dtype}|{array.shape}|{IMAGENET_MEAN}|{IMAGENET_STD}|".encode())
+    h.update(memoryview(array).cast("B"))
+    return h.hexdigest()
+
+
+# ------------------------------------------------------------------------------------------------ features
+def _frames_to_tensor(frames: np.ndarray | torch.Tensor) -> torch.Tensor:
+    """uint8 ``[N, H, W, 3]`` → uint8 ``[N, 3, H, W]`` tensor."""
+    t = torch.as_tensor(np.asarray(frames)) if not isinstance(frames, torch.Tensor) else frames
+    if t.dim() != 4 or t.shape[-1] != 3 or t.dtype != torch.uint8:
+        raise ValueError(f"expected uint8 frames [N, H, W, 3], got {t.dtype} {tuple(t.shape)}")
+    return t.permute(0, 3, 1, 2)
+
+
+@torch.no_grad()
+def compute_frame_features(
+    encoder: nn.Module,
+    frames: np.ndarray | torch.Tensor,
+    batch_size: int = 256,
+    device: torch.device | str | None = None,
+) -> torch.Tensor:
+    """Pooled features ``[N, C]`` (float32, CPU) of the frozen encoder for uint8 frames ``[N, H, W, 3]``.
+
+    Frames are ImageNet-normalised here exactly as the training batches are. The encoder runs in eval mode
+    (its mode is restored afterwards); no dropout is applied (it belongs after the cache).
+    """
+    chw = _frames_to_tensor(frames)
+    device = torch.device(device) if device is not None else next(encoder.parameters()).device
+    was_training = encoder.training
+    encoder.eval()
+    out = []
+    try:
+        for start in range(0, chw.shape[0], batch_size):
+            batch = normalize_frames(chw[start : start + batch_size].to(device))
+            features = encoder._avg_pooling(encoder.extract_features(batch)).flatten(start_dim=1)
+            out.append(features.float().cpu())
+    finally:
+        encoder.train(was_training)
+    if not out:
+        return torch.zeros(0, int(encoder._fc.in_features))
+    return torch.cat(out)
+
+
+class FrameFeatureCache:
+    """On-disk cache of per-frame pooled features, keyed on the encoder's weights and the frames' bytes.
+
+    ``dtype`` is the storage type (float16 halves the disk/RAM; the test suite checks training losses stay
+    equal to the uncached path within tolerance for both). Files are written atomically (temp file +
+    ``os.replace``), so a crash or a concurrent writer never leaves a truncated entry. Loaded features are
+    returned as float32.
+    """
+
+    def __init__(self, cache_dir: str | os.PathLike, dtype: torch.dtype = torch.float16) -> None:
+        if dtype not in (torch.float16, torch.float32, torch.bfloat16):
+            raise ValueError(f"unsupported cache dtype {dtype}")
+        self.cache_dir = Path(cache_dir).expanduser()
+        self.dtype = dtype
+        self.hits = 0
+        self.misses = 0
+
+    def key(self, encoder: nn.Module, frames: np.ndarray | torch.Tensor) -> str:
+        """The cache key: hash of (encoder weights, frames, storage dtype)."""
+        h = hashlib.sha256(f"{encoder_fingerprint(encoder)}|{frames_fingerprint(frames)}|{self.dtype}".encode())
+        return h.hexdigest()[:40]
+
+    def path(self, key: str) -> Path:
+        return self.cache_dir / f"frame_features_{key}.pt"
+
+    def get_or_compute(
+        self,
+        encoder: nn.Module,
+        frames: np.ndarray | torch.Tensor,
+        batch_size: int = 256,
+        device: torch.device | str | None = None,
+    ) -> torch.Tensor:
+        """Features ``[N, C]`` float32 from the cache, computing and storing them on a miss."""
+        key = self.key(encoder, frames)
+        path = self.path(key)
+        if path.exists():
+            try:
+                entry = torch.load(path, map_location="cpu", weights_only=True)
+                if entry.get("key") == key:
+                    self.hits += 1
+                    return entry["features"].float()
+            except Exception:  # a corrupt entry is recomputed and replaced
+                pass
+        self.misses += 1
+        features = compute_frame_features(encoder, frames, batch_size=batch_size, device=device)
+        self._atomic_save(path, {"key": key, "features": features.to(self.dtype), "version": CACHE_FORMAT_VERSION})
+        return features.to(self.dtype).float()
+
+    def _atomic_save(self, path: Path, entry: dict[str, Any]) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                torch.save(entry, fh)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+
+# ------------------------------------------------------------------------------------- frozen-encoder mode
+def _force_trunk_eval(encoder: nn.Module) -> None:
+    for name, module in encoder.named_modules():
+        if module is not encoder and name != "_dropout":
+            module.training = False
+
+
+class _TrunkEvalHook:
+    """Forward pre-hook on the stem conv (``pooled_features`` never calls the encoder's own ``forward``)."""
+
+    def __init__(self, encoder: nn.Module) -> None:
+        self.encoder_ref = [encoder]  # a list, so the encoder is not registered as a submodule
+
+    def __call__(self, _module: nn.Module, _inputs: Any) -> None:
+        _force_trunk_eval(self.encoder_ref[0])
+
+
+def freeze_encoder(encoder: nn.Module) -> nn.Module:
+    """Freeze one efficientnet_pytorch encoder with the frozen-encoder semantics, in place.
+
+    No gradients for its parameters; its trunk always runs in eval mode (a forward pre-hook on the stem
+    re-applies that after any ``model.train()``), while its pooled-feature dropout keeps following the
+    model's mode. Also right for the image goal encoder of a ViNT-FE run. Returns ``encoder``.
+    """
+    encoder.requires_grad_(False)
+    stem = encoder._conv_stem
+    if not any(isinstance(h, _TrunkEvalHook) for h in stem._forward_pre_hooks.values()):
+        stem.register_forward_pre_hook(_TrunkEvalHook(encoder))
+    _force_trunk_eval(encoder)
+    return encoder
+
+
+def freeze_obs_encoder(model: nn.Module) -> nn.Module:
+    """:func:`freeze_encoder` on ``model.obs_encoder`` (the condition for training on cached features)."""
+    freeze_encoder(model.obs_encoder)
+    return model
+
+
+def is_obs_encoder_frozen(model: nn.Module) -> bool:
+    """Whether :func:`freeze_obs_encoder` was applied (the condition for training on cached features)."""
+    stem = model.obs_encoder._conv_stem
+    return any(isinstance(h, _TrunkEvalHook) for h in stem._forward_pre_hooks.values())
+
+
+# ------------------------------------------------------------------------------------------ cached forward
+def gather_context(features: torch.Tensor, frame_index: torch.Tensor) -> torch.Tensor:
+    """Per-frame features ``[N, C]`` and context frame indices ``[B, P+1]`` (oldest→current) → ``[B, P+1, C]``."""
+    return features[frame_index.long()]
+
+
+def encode_observation_features(model: nn.Module, obs_features: torch.Tensor) -> torch.Tensor:
+    """Observation tokens ``[B, P+1, D]`` from cached pooled features ``[B, P+1, C]`` (dropout, compress)."""
+    batch, frames, width = obs_features.shape
+    if frames != model.context_size + 1:
+        raise ValueError(f"expected {model.context_size + 1} context frames, got {frames}")
+    # frame-major, as ViNT.encode_observations batches the frames, so dropout draws the same mask
+    flat = obs_features.transpose(0, 1).reshape(frames * batch, width)
+    encoder = model.obs_encoder
+    if encoder._global_params.include_top:
+        flat = encoder._dropout(flat)  # follows the model's train/eval mode, as in the image path
+    tokens = model.compress_obs_enc(flat)
+    return tokens.reshape(frames, batch, model.obs_encoding_size).transpose(0, 1)
+
+
+def forward_from_features(
+    model: nn.Module, obs_features: torch.Tensor, goal: Any, obs_current: torch.Tensor | None = None
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``ViNT.forward`` with cached observation features ``[B, P+1, C]`` in place of the images.
+
+    ``goal`` is what the goal encoder takes; ``obs_current`` (the normalised current frame ``[B, 3, H, W]``)
+    is needed only by goal encoders that look at it (the image goal encoder).
+    """
+    obs_tokens = encode_observation_features(model, obs_features)
+    goal_token = model.compress_goal_enc(model.goal_encoder(obs_current, goal))
+    if goal_token.dim() == 2:
+        goal_token = goal_token.unsqueeze(1)
+    return model.decode(torch.cat([obs_tokens, goal_token], dim=1))
