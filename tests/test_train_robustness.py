@@ -1,0 +1,61 @@
+"""Training survives what users do to it: DDP on CPU, a diverging loss, sub-sampled data."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from tests.conftest import TINY, run_cli
+from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.datasets import hours_of, subsample
+
+
+def _without(*prefixes: str) -> list[str]:
+    return [o for o in TINY if not o.startswith(prefixes)]
+
+
+def test_two_process_cpu_ddp(workspace: Path, tiny_backbone: Path) -> None:
+    run_dir = workspace / "ddp_run"
+    proc = run_cli(
+        "task=frozen_encoder", *TINY, "trainer.accelerator=cpu", "trainer.devices=2", "trainer.strategy=ddp",
+        f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}",
+        cwd=workspace,
+    )
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["global_steps"] == 2
+    assert "distributed_backend=gloo" in proc.stdout + proc.stderr or "DDP" in proc.stdout + proc.stderr
+    assert (run_dir / "model.pt").is_file()
+
+
+def test_non_finite_loss_stops_with_a_clear_message_and_keeps_the_last_checkpoint(workspace: Path) -> None:
+    run_dir = workspace / "diverging"
+    proc = run_cli(
+        "task=image_finetune", "task.init=scratch", *_without("trainer.max_epochs", "trainer.limit_train_batches"),
+        "trainer.max_epochs=3", "trainer.limit_train_batches=1", "optim.lr=1e30",
+        f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace, check=False,
+    )
+    assert proc.returncode != 0
+    assert "non-finite training loss" in proc.stderr
+    last = run_dir / "checkpoints" / "last.ckpt"
+    assert f"Last good checkpoint: {last}" in proc.stderr
+    assert torch.load(last, weights_only=False)["global_step"] >= 1
+    assert not (run_dir / "model.pt").exists()
+
+
+def _trajectory(name: str, frames: int) -> Trajectory:
+    return Trajectory(name, np.zeros((frames, 2, 2, 3), np.uint8), np.zeros((frames, 2)), np.zeros(frames), 2.0, 4.0)
+
+
+def test_subsample_by_hours_keeps_whole_trajectories_and_nests() -> None:
+    trajs = [_trajectory(f"t{i}", 240) for i in range(10)]  # 1 min each
+    small, large = subsample(trajs, 3 / 60, None, seed=0), subsample(trajs, 6 / 60, None, seed=0)
+    assert len(small) == 3 and len(large) == 6
+    assert [t.name for t in large[:3]] == [t.name for t in small]  # nested subsets for sweeps
+    assert hours_of(large) == pytest.approx(0.1)
+    assert len(subsample(trajs, None, 0.5, seed=0)) == 5
+    with pytest.raises(ValueError, match="data.hours=1 asks for more driving"):
+        subsample(trajs, 1.0, None, seed=0)
