@@ -13,13 +13,8 @@ from vint_adapt.registry import get_adapter
 
 
 
-@pytest.fixture(autouse=True)
-def _no_fused_attention_fastpath():
-    """Compare the same attention kernels in both models; restore the global switch afterwards."""
-    previous = torch.backends.mha.get_fastpath_enabled()
-    torch.backends.mha.set_fastpath_enabled(False)
-    yield
-    torch.backends.mha.set_fastpath_enabled(previous)
+# compare the same attention kernels in both models (the switch is restored afterwards)
+pytestmark = pytest.mark.usefixtures("no_mha_fastpath")
 
 
 def small_vint(context: int = 2) -> ViNT:

@@ -339,7 +339,8 @@ def test_conv_lora(tmp_path, inputs, base_outputs) -> None:
         conv = merged.get_submodule(name)
         assert type(conv) is Conv2dStaticSamePadding
         with torch.no_grad():
-            torch.testing.assert_close(conv(probes[name]), before[name], rtol=1e-5, atol=1e-5)
+            scale = before[name].abs().max().item()  # float32 merge: rounding relative to the output size
+            torch.testing.assert_close(conv(probes[name]), before[name], rtol=1e-5, atol=1e-5 * max(1.0, scale))
     # end to end: the anchor-filled encoders amplify float32 rounding of the merged weights to ~1e-3
     # relative at the outputs (in float64 the two agree to ~1e-12)
     for x, y in zip(run(merged, inputs), adapted):

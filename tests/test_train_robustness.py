@@ -59,3 +59,17 @@ def test_subsample_by_hours_keeps_whole_trajectories_and_nests() -> None:
     assert len(subsample(trajs, None, 0.5, seed=0)) == 5
     with pytest.raises(ValueError, match="data.hours=1 asks for more driving"):
         subsample(trajs, 1.0, None, seed=0)
+
+
+def test_feature_cache_trains_like_the_image_path(workspace: Path, tiny_backbone: Path) -> None:
+    """A frozen observation encoder read from the feature cache gives the same run as running it."""
+    models = {}
+    for flag in ("true", "false"):
+        run_dir = workspace / f"fe_cache_{flag}"
+        proc = run_cli("task=frozen_encoder", *TINY, f"data.feature_cache={flag}", f"backbone.checkpoint={tiny_backbone}",
+                       f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
+        assert ("training steps skip the encoder" in proc.stdout) == (flag == "true")
+        models[flag] = torch.load(run_dir / "model.pt", weights_only=True)["state_dict"]
+    for key, value in models["false"].items():
+        torch.testing.assert_close(models["true"][key], value, rtol=1e-4, atol=1e-5, msg=key)
+    assert any(p.name.startswith("frame_features_") for p in (workspace / ".cache" / "features").iterdir())

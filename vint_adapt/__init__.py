@@ -10,7 +10,7 @@ __version__ = "0.1.0"
 # Public names, imported lazily so `python -m vint_adapt --help` and the checkpoint reader stay light.
 _EXPORTS = {
     "ViNT": "vint_adapt.model.vint",
-    "ViNTConfig": "vint_adapt.model.vint",
+    "ViNTConfig": "vint_adapt.model.config",
     "load_official_checkpoint": "vint_adapt.checkpoint",
     "CheckpointError": "vint_adapt.checkpoint",
 }

@@ -11,6 +11,8 @@ from typing import Any, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from vint_adapt.model.config import ViNTConfig
+
 TASK_KINDS = ("train", "collect", "evaluate")
 INIT_CHOICES = ("pretrained", "scratch")
 FREEZE_CHOICES = ("obs_encoder", "goal_encoder", "transformer", "heads", "backbone")
@@ -19,18 +21,9 @@ POLICIES = ("checkpoint", "oracle", "straight")
 
 
 @dataclass
-class BackboneConfig:
+class BackboneConfig(ViNTConfig):
     """ViNT constructor arguments (official names) and the weights to start from."""
 
-    context_size: int = 5
-    len_traj_pred: int = 5
-    learn_angle: bool = True
-    obs_encoder: str = "efficientnet-b0"
-    obs_encoding_size: int = 512
-    late_fusion: bool = False
-    mha_num_attention_heads: int = 4
-    mha_num_attention_layers: int = 4
-    mha_ff_dim_factor: int = 4
     # an official ViNT file, a vint_adapt model.pt, or null: with task.init=pretrained, null means "the
     # cached output of the pretrain recipe" (made on demand when task.auto_pretrain is true)
     checkpoint: Optional[str] = None
@@ -77,6 +70,7 @@ class DataConfig:
     max_action_distance: int = 10
     end_slack: int = 0
     image_size: List[int] = field(default_factory=lambda: [64, 85])
+    feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
 
 
 @dataclass

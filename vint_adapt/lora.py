@@ -350,6 +350,8 @@ def apply_lora(
         modules_to_save=list(modules_to_save or []),
     )
     names = resolve_targets(model, settings.targets, settings.conv)
+    # a module trained in full (modules_to_save) needs no LoRA: drop targets inside it
+    names = [t for t in names if not any(_under(t, [m]) for m in settings.modules_to_save)]
     named = dict(model.named_modules())
     for name in settings.modules_to_save:
         if name not in named:
@@ -408,9 +410,12 @@ def _is_adapter_key(key: str) -> bool:
     return "modules_to_save" in parts or any(p.startswith("lora_") for p in parts)
 
 
-def base_state_dict(model: nn.Module) -> dict[str, torch.Tensor]:
+def base_state_dict(model: nn.Module, exclude: Iterable[str] = ()) -> dict[str, torch.Tensor]:
     """The base (un-adapted) weights of a LoRA model under their official keys: adapter tensors dropped,
-    peft's ``base_layer`` / ``original_module`` levels removed. For a plain model, its state_dict."""
+    peft's ``base_layer`` / ``original_module`` levels removed, modules under ``exclude`` (those trained in
+    full, ``modules_to_save``: stored in the adapter file, not part of the base) left out. For a plain
+    model, its state_dict minus ``exclude``."""
+    exclude = tuple(f"{name}." for name in exclude)
     base = model.get_base_model() if isinstance(model, PeftModel) else model
     if any(getattr(m, "merged", False) for m in base.modules() if isinstance(m, BaseTunerLayer)):
         raise ValueError("base_state_dict: adapters are merged into the base weights; unmerge them first")
@@ -418,7 +423,9 @@ def base_state_dict(model: nn.Module) -> dict[str, torch.Tensor]:
     for key, value in base.state_dict().items():
         if _is_adapter_key(key):
             continue
-        out[".".join(p for p in key.split(".") if p not in ("base_layer", "original_module"))] = value
+        official = ".".join(p for p in key.split(".") if p not in ("base_layer", "original_module"))
+        if not official.startswith(exclude):
+            out[official] = value
     return out
 
 
@@ -464,7 +471,7 @@ def save_lora(
     base = {
         "checkpoint": None if base_checkpoint is None else str(base_checkpoint),
         "sha256": None if base_checkpoint is None else file_sha256(base_checkpoint),
-        "state_sha256": state_dict_sha256(base_state_dict(model)),
+        "state_sha256": state_dict_sha256(base_state_dict(model, model.lora_settings.modules_to_save)),
     }
     vint = model.get_base_model()
     config = vint.config_dict() if hasattr(vint, "config_dict") else None
@@ -487,7 +494,7 @@ def load_lora(base_model: nn.Module, adapter_path: str | os.PathLike, check_base
         raise CheckpointError(f"{adapter_path}: not a LoRA adapter file (kind={payload.get('kind')!r})")
     base = payload.get("base") or {}
     if check_base:
-        found = state_dict_sha256(base_state_dict(base_model))
+        found = state_dict_sha256(base_state_dict(base_model, payload["lora"].get("modules_to_save") or ()))
         if found != base.get("state_sha256"):
             raise CheckpointError(
                 f"{adapter_path}: adapter was trained on base weights with sha256 {base.get('state_sha256')} "

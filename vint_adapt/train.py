@@ -113,6 +113,33 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     return trainable, model, spec, base
 
 
+def frozen_obs_features(
+    cfg: DictConfig, model: ViNT, train: list, val: list
+) -> tuple[torch.Tensor | None, tuple[list[int], list[int]] | None]:
+    """With a frozen observation encoder, its per-frame features for every train and val frame.
+
+    Read from (or written to) the on-disk feature cache, keyed on the encoder weights and the frames, so
+    training steps never run the frozen EfficientNet. Returns ``(table [N, 1280], (train, val) row offsets)``,
+    or ``(None, None)`` when the encoder trains (or LoRA wraps the model).
+    """
+    frozen = not any(p.requires_grad for p in model.obs_encoder.parameters())
+    if not (frozen and cfg.data.feature_cache and not cfg.lora.enabled):
+        return None, None
+    from vint_adapt.model.feature_cache import FrameFeatureCache
+
+    cache = FrameFeatureCache(Path(cfg.paths.cache_dir) / "features", dtype=torch.float32)
+    started = time.time()
+    tables, offsets, row = [], ([], []), 0
+    for split, trajectories in enumerate((train, val)):
+        for traj in trajectories:
+            offsets[split].append(row)
+            tables.append(cache.get_or_compute(model.obs_encoder, traj.frames))
+            row += len(traj)
+    print(f"[vint_adapt] frozen observation encoder: {row} frame features ready in {time.time() - started:.1f} s "
+          f"({cache.hits} cached, {cache.misses} computed); training steps skip the encoder")
+    return torch.cat(tables), offsets
+
+
 def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint]:
     """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging and best/last checkpoints.
 
@@ -163,11 +190,14 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         max_action_distance=cfg.data.max_action_distance, end_slack=cfg.data.end_slack,
         learn_angle=cfg.backbone.learn_angle,
     )
-    datamodule = ViNTDataModule(train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed)
+    features, offsets = frozen_obs_features(cfg, model, train, val)
+    datamodule = ViNTDataModule(
+        train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets
+    )
     module = ViNTModule(
         trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
         schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
-        seed=cfg.seed,
+        seed=cfg.seed, frame_features=features,
     )
     n_trainable, n_total = count_parameters(model)
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

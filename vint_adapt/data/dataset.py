@@ -51,8 +51,12 @@ class ViNTDataset(Dataset):
         learn_angle: bool = True,
         normalize: bool = True,
         seed: int = 0,
+        frame_offsets: Sequence[int] | None = None,
     ) -> None:
         self.trajectories = list(trajectories)
+        # with offsets (each trajectory's first row in a per-frame feature table), items also carry
+        # ``obs_index``: the table rows of their context frames, for training on cached encoder features
+        self.frame_offsets = None if frame_offsets is None else np.asarray(frame_offsets, dtype=np.int64)
         self.task = task
         self.config = SamplingConfig(
             context_size=context_size,
@@ -112,7 +116,7 @@ class ViNTDataset(Dataset):
             goal_pos = np.zeros(2)
         goal = self.task.training_goal(draw, self.trajectories, goal_pos)
 
-        return {
+        item = {
             "obs": obs,
             "goal": goal,
             "dist_label": torch.tensor(float(draw.distance), dtype=torch.float32),
@@ -120,3 +124,6 @@ class ViNTDataset(Dataset):
             "action_mask": torch.tensor(float(action_mask(draw, cfg)), dtype=torch.float32),
             "goal_pos": torch.as_tensor(goal_pos, dtype=torch.float32),
         }
+        if self.frame_offsets is not None:
+            item["obs_index"] = torch.from_numpy(self.frame_offsets[sample.traj_index] + context_times)
+        return item

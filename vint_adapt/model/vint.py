@@ -3,31 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from typing import Any
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
+from vint_adapt.model.config import ViNTConfig
 from vint_adapt.model.efficientnet import build_efficientnet, feature_dim, pooled_features
 
 DECODER_OUTPUT_LAYERS = (256, 128, 64, 32)
-
-
-@dataclass
-class ViNTConfig:
-    """Constructor arguments of :class:`ViNT` (the official names; defaults are the released model's)."""
-
-    context_size: int = 5
-    len_traj_pred: int = 5
-    learn_angle: bool = True
-    obs_encoder: str = "efficientnet-b0"
-    obs_encoding_size: int = 512
-    late_fusion: bool = False
-    mha_num_attention_heads: int = 4
-    mha_num_attention_layers: int = 4
-    mha_ff_dim_factor: int = 4
 
 
 class PositionalEncoding(nn.Module):

@@ -52,10 +52,12 @@ class ViNTDataModule(pl.LightningDataModule):
         batch_size: int = 16,
         num_workers: int = 0,
         seed: int = 0,
+        frame_offsets: tuple[Sequence[int], Sequence[int]] | None = None,
     ) -> None:
         super().__init__()
-        self.train_set = ViNTDataset(train, task, seed=seed, **sampling)
-        self.val_set = ViNTDataset(val, task, seed=seed + 1, **sampling) if val else None
+        train_offsets, val_offsets = frame_offsets if frame_offsets is not None else (None, None)
+        self.train_set = ViNTDataset(train, task, seed=seed, frame_offsets=train_offsets, **sampling)
+        self.val_set = ViNTDataset(val, task, seed=seed + 1, frame_offsets=val_offsets, **sampling) if val else None
         if len(self.train_set) == 0:
             raise ValueError("the training split yields no ViNT samples: trajectories too short or too few")
         self.batch_size, self.num_workers, self.seed = batch_size, num_workers, seed

@@ -47,9 +47,13 @@ class ViNTModule(pl.LightningModule):
         min_lr_ratio: float = 0.0,
         alpha: float = 0.5,
         seed: int = 0,
+        frame_features: torch.Tensor | None = None,
     ) -> None:
         super().__init__()
         self.model = model
+        # per-frame features of the frozen observation encoder (rows indexed by batch["obs_index"]); not
+        # saved in checkpoints, recomputed (or read from the feature cache) when a run starts
+        self.register_buffer("frame_features", frame_features, persistent=False)
         self.learn_angle = learn_angle
         self.lr, self.weight_decay = lr, weight_decay
         self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
@@ -88,7 +92,14 @@ class ViNTModule(pl.LightningModule):
         return self.model(normalize_frames(obs), prepare_goal(goal))
 
     def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
-        dist_pred, action_pred = self(batch["obs"], batch["goal"])
+        if self.frame_features is not None and "obs_index" in batch:
+            from vint_adapt.model.feature_cache import forward_from_features
+
+            features = self.frame_features[batch["obs_index"]]
+            current = normalize_frames(batch["obs"][:, -3:])
+            dist_pred, action_pred = forward_from_features(self.model, features, prepare_goal(batch["goal"]), current)
+        else:
+            dist_pred, action_pred = self(batch["obs"], batch["goal"])
         return compute_losses(
             dist_pred.float(), batch["dist_label"], action_pred.float(), batch["actions"], batch["action_mask"],
             alpha=self.alpha, learn_angle=self.learn_angle,

@@ -1,0 +1,1 @@
+"""The ViNT backbone: model, encoders, fast kernels, feature cache."""
