@@ -1,0 +1,157 @@
+"""Sweeps through the real Hydra launchers, collected into the results table and the analysis notebook."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import TINY, run_cli
+from vint_adapt.results import (
+    COLUMNS,
+    EVAL_METRICS,
+    PAPER_COLUMNS,
+    JobSkippedWarning,
+    collect_rows,
+    execute_notebook,
+    method_family,
+    method_label,
+    paper_table,
+    read_csv,
+    write_csv,
+)
+
+TASKS = ("gps_adapt", "scratch")
+HOURS = (0.005, 0.01)  # within the train split of TINY's data.pool_hours=0.02
+EVAL = ["task.evaluate_after=true", "eval.episodes=1", "eval.max_steps=10", "eval.route_length=40",
+        "eval.pictures=false"]
+TINY_NO_EVAL_FLAG = [o for o in TINY if not o.startswith("task.evaluate_after")]
+
+
+def _common(workspace: Path, tiny_backbone: Path) -> list[str]:
+    return [f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+            "+trainer.num_sanity_val_steps=0"]
+
+
+@pytest.fixture(scope="module")
+def sweep(workspace: Path, tiny_backbone: Path, tmp_path_factory) -> Path:
+    """A 2 recipes x 2 data sizes sweep, trained and evaluated, through the basic launcher."""
+    sweep_dir = tmp_path_factory.mktemp("results") / "sweep"
+    run_cli("-m", f"task={','.join(TASKS)}", f"data.hours={','.join(map(str, HOURS))}", *TINY_NO_EVAL_FLAG, *EVAL,
+            *_common(workspace, tiny_backbone), f"hydra.sweep.dir={sweep_dir}", cwd=workspace)
+    return sweep_dir
+
+
+def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path) -> None:
+    crashed = tmp_path / "crashed_job"
+    (crashed / ".hydra").mkdir(parents=True)  # a job that died before writing summary.json
+    (crashed / ".hydra" / "config.yaml").write_text("task: {name: gps_adapt}\n")
+    out = tmp_path / "table.csv"
+    proc = subprocess.run([sys.executable, "-m", "vint_adapt.results", str(sweep), str(crashed), "--out", str(out)],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert str(crashed) in proc.stderr and "no summary.json" in proc.stderr
+    assert "4 jobs (4 evaluated)" in proc.stdout and "Images success" in proc.stdout
+
+    rows = read_csv(out)
+    assert len(rows) == 4 and list(rows[0]) == list(COLUMNS)
+    assert sorted((r["task"], r["data_hours"]) for r in rows) == sorted((t, h) for t in TASKS for h in HOURS)
+    for row in rows:
+        summary = json.loads((Path(row["job_dir"]) / "summary.json").read_text())
+        assert Path(row["job_dir"]).parent == sweep.resolve()
+        assert row["train_hours"] == pytest.approx(summary["train_hours"]) and 0 < row["train_hours"] <= 0.02
+        assert row["kind"] == "train" and row["seed"] == 0 and row["global_steps"] == 2
+        assert row["eval_town"] == "test" and row["episodes"] == 1
+        for key in EVAL_METRICS:
+            assert isinstance(row[key], float) and 0.0 <= row[key] <= 1.0, key
+        assert row["trainable_params"] == summary["trainable_params"] <= row["total_params"]
+        assert row["train_seconds"] > 0
+    labels = {r["task"]: (r["method"], r["family"], r["goal"], r["adapter"], r["init"]) for r in rows}
+    assert labels["gps_adapt"] == ("ViNT (pretrained) + GPS adapter", "ViNT", "position", "gps", "pretrained")
+    assert labels["scratch"] == ("Scratch (images)", "Scratch", "image", "image", "scratch")
+    # the in-process API agrees with the CLI's file, and warns about the same folder
+    with pytest.warns(JobSkippedWarning, match="crashed_job"):
+        direct = collect_rows([sweep, crashed])
+    assert read_csv(write_csv(direct, tmp_path / "again.csv")) == rows
+
+
+def test_joblib_sweep_runs_parallel_jobs_without_evaluation(
+    sweep: Path, workspace: Path, tiny_backbone: Path, tmp_path: Path
+) -> None:
+    # depends on `sweep`: the shared target-town dataset is collected before the jobs run in parallel
+    sweep_dir = tmp_path / "joblib_sweep"
+    proc = run_cli("-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "task=gps_adapt,command_adapt",
+                   "data.hours=0.01", *TINY, *_common(workspace, tiny_backbone), f"hydra.sweep.dir={sweep_dir}",
+                   cwd=workspace)
+    assert "Joblib.Parallel(n_jobs=2" in proc.stdout + proc.stderr
+    rows = read_csv(write_csv(collect_rows([sweep_dir]), tmp_path / "table.csv"))
+    assert sorted(r["task"] for r in rows) == ["command_adapt", "gps_adapt"]
+    assert sorted(Path(r["job_dir"]).name for r in rows) == ["0", "1"]
+    assert {r["method"] for r in rows} == {"ViNT (pretrained) + GPS adapter", "ViNT (pretrained) + routing adapter"}
+    for row in rows:
+        assert row["global_steps"] == 2 and row["data_hours"] == 0.01
+        assert all(row[key] is None for key in (*EVAL_METRICS, "eval_town", "episodes"))  # empty cells
+    assert paper_table(rows) == []  # nothing evaluated
+
+
+def test_notebook_renders_the_paper_table_and_the_plot(sweep: Path, tmp_path: Path) -> None:
+    csv_path = write_csv(collect_rows([sweep]), tmp_path / "results" / "table.csv")
+    before = os.environ.get("RESULTS_CSV")
+    executed = execute_notebook(csv_path, timeout=120)  # RESULTS_CSV=<csv> for the kernel, restored after
+    assert os.environ.get("RESULTS_CSV") == before and executed == csv_path.parent / "analysis.ipynb"
+    plot = csv_path.parent / "success_vs_data.png"
+    assert plot.is_file() and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and plot.stat().st_size > 5000
+    import nbformat
+
+    nb = nbformat.read(executed, as_version=4)
+    texts, images = [], 0
+    for cell in nb.cells:
+        for output in cell.get("outputs", []):
+            assert output.output_type != "error", output
+            texts.append(output.get("text", ""))
+            texts.extend(str(v) for k, v in output.get("data", {}).items() if k.startswith("text/"))
+            images += "image/png" in output.get("data", {})
+    text = "\n".join(texts)
+    assert "| Scratch |" in text and "| ViNT |" in text and all(c in text for c in PAPER_COLUMNS)
+    assert "ViNT (pretrained) + GPS adapter" in text and "Scratch (images)" in text  # the per-job listing
+    assert str(plot) in text and images >= 1
+
+
+@pytest.mark.parametrize("init, freeze, lora, goal, adapter, family, method", [
+    ("pretrained", [], False, "image", "image", "ViNT", "ViNT (pretrained)"),
+    ("pretrained", [], False, "position", "gps", "ViNT", "ViNT (pretrained) + GPS adapter"),
+    ("pretrained", [], False, "routing", "command", "ViNT", "ViNT (pretrained) + routing adapter"),
+    ("pretrained", ["obs_encoder", "goal_encoder"], False, "image", "image", "ViNT-FE", "ViNT-FE"),
+    ("pretrained", ["backbone"], False, "position", "gps", "ViNT (frozen backbone)",
+     "ViNT (frozen backbone) + GPS adapter"),
+    ("pretrained", [], True, "image", "image", "ViNT + LoRA", "ViNT + LoRA"),
+    ("scratch", [], False, "image", "image", "Scratch", "Scratch (images)"),
+    ("scratch", [], False, "position", "gps", "Scratch", "Scratch (GPS)"),
+    ("scratch", [], False, "routing", "command", "Scratch", "Scratch (routing)"),
+])
+def test_method_labels(init, freeze, lora, goal, adapter, family, method) -> None:
+    assert method_family(init, freeze, lora) == family
+    assert method_label(family, goal, adapter) == method
+
+
+def test_paper_table_takes_the_largest_data_size_and_averages_seeds() -> None:
+    def row(family, goal, hours, seed, success, in_lane=None):
+        return {"kind": "train", "family": family, "goal": goal, "data_hours": hours, "train_hours": hours,
+                "seed": seed, "success": success, "in_lane": in_lane}
+
+    rows = [
+        row("ViNT", "image", 0.5, 0, 0.2, 0.3), row("ViNT", "image", 1.0, 0, 0.6, 0.8),
+        row("ViNT", "image", 1.0, 1, 0.8, 0.9), row("ViNT", "position", 1.0, 0, 0.7),
+        row("Scratch", "routing", 0.5, 0, 0.1), {**row("Scratch", "image", 1.0, 0, None)},  # not evaluated
+    ]
+    table = {r["method"]: r for r in paper_table(rows)}
+    assert list(table) == ["Scratch", "ViNT"]  # paper order
+    vint = table["ViNT"]
+    assert vint["Images success"] == pytest.approx(0.7) and vint["Images in-lane"] == pytest.approx(0.85)
+    assert vint["Images hours"] == 1.0 and vint["Images n"] == 2
+    assert vint["Positions success"] == pytest.approx(0.7) and vint["Routing success"] is None
+    assert table["Scratch"]["Routing success"] == pytest.approx(0.1) and table["Scratch"]["Images success"] is None

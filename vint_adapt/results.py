@@ -1,0 +1,424 @@
+"""Collect sweep outputs into one tidy table, and the paper-style summaries of it.
+
+``python -m vint_adapt.results <dir> [<dir> ...] [--out results/table.csv] [--plot] [--notebook]``
+
+Every directory given is searched for job folders: a folder holding Hydra's ``.hydra/`` or a
+``summary.json`` (a sweep's ``multirun/<time>/<n>/``, a single run's ``outputs/<task>/<time>/``). Hidden
+folders (``.cache``, ``.submitit``) are not searched and a job folder's own sub-folders are not searched
+either. A job folder without a readable ``summary.json`` (crashed, killed or still running) is skipped with
+a :class:`JobSkippedWarning` naming it; ``task=collect`` jobs are skipped silently (no metrics).
+
+One row per job (:data:`COLUMNS`): what was trained (task, goal, adapter, init, frozen parts, LoRA), on how
+much data (``data_hours`` = the requested ``data.hours`` from the job's ``resolved_config.yaml``, empty
+meaning "all"; ``train_hours`` = what the subset actually held, whole trajectories), the closed-loop
+evaluation (empty cells when the job ran without ``task.evaluate_after``), time and parameter counts.
+
+``family`` is the row of the paper's adaptation table (Scratch, ViNT-FE, ViNT, ...) and ``method`` a
+readable label of the job that also names the goal modality (``"ViNT (pretrained) + GPS adapter"``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import warnings
+from collections import defaultdict
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+REPO = Path(__file__).resolve().parent.parent
+NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
+DEFAULT_CSV = Path("results") / "table.csv"
+PLOT_NAME = "success_vs_data.png"
+
+COLUMNS = (
+    "job_dir", "method", "family", "kind", "task", "goal", "adapter", "init", "freeze", "lora",
+    "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
+    "eval_town", "episodes", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
+    "arrival_rate", "progress", "val_total_loss", "train_seconds", "global_steps", "trainable_params",
+    "total_params",
+)
+EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
+NUMERIC = {
+    "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "episodes",
+    *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps", "trainable_params", "total_params",
+}
+INTEGER = {"train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
+
+# goal modality (task-spec name) -> (column label of the paper table, short label in method names)
+GOAL_LABELS = {"image": ("Images", "images"), "position": ("Positions", "GPS"), "routing": ("Routing", "routing")}
+GOAL_TITLES = {"image": "Image goals", "position": "Position (GPS) goals", "routing": "Routing-command goals"}
+ADAPTER_LABELS = {"gps": "GPS adapter", "command": "routing adapter"}
+PAPER_COLUMNS = ("Images success", "Images in-lane", "Positions success", "Routing success")
+FAMILY_ORDER = ("Scratch", "ViNT-FE", "ViNT", "ViNT + LoRA", "ViNT (frozen backbone)")
+
+
+class JobSkippedWarning(UserWarning):
+    """A job folder was found but has no usable ``summary.json``."""
+
+
+# ------------------------------------------------------------------------------------------- finding jobs
+def find_job_dirs(roots: Iterable[str | Path]) -> list[Path]:
+    """Job folders under ``roots`` (each root may itself be a job folder), sorted, without duplicates."""
+    found: set[Path] = set()
+    for root in roots:
+        root = Path(root)
+        if not root.is_dir():
+            raise FileNotFoundError(f"no such directory: {root}")
+        for folder, subdirs, files in os.walk(root):
+            here = Path(folder)
+            if ".hydra" in subdirs or "summary.json" in files:
+                found.add(here.resolve())
+                subdirs[:] = []  # a job's own folders (eval/, checkpoints/, csv/ ...) hold no jobs
+            else:
+                subdirs[:] = sorted(d for d in subdirs if not d.startswith("."))
+    return sorted(found, key=_natural_key)
+
+
+def _natural_key(path: Path) -> tuple:
+    """Sort ``.../2`` before ``.../10``."""
+    return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in path.parts)
+
+
+def _load_config(job: Path) -> dict[str, Any]:
+    """The job's resolved configuration (``resolved_config.yaml``, else Hydra's ``.hydra/config.yaml``)."""
+    from omegaconf import OmegaConf
+
+    for name in ("resolved_config.yaml", ".hydra/config.yaml"):
+        path = job / name
+        if path.is_file():
+            try:
+                return OmegaConf.to_container(OmegaConf.load(path), resolve=False)  # type: ignore[return-value]
+            except Exception as err:  # an unreadable config only costs the config columns
+                warnings.warn(f"{job}: unreadable {name} ({err})", JobSkippedWarning, stacklevel=3)
+    return {}
+
+
+def _get(tree: dict[str, Any], dotted: str, default: Any = None) -> Any:
+    node: Any = tree
+    for key in dotted.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return default
+        node = node[key]
+    return node
+
+
+# ------------------------------------------------------------------------------------------------ labels
+def method_family(init: str | None, freeze: Sequence[str], lora: bool, task: str | None = None) -> str:
+    """The paper-table row of a job: Scratch, ViNT-FE, ViNT, ViNT + LoRA, ViNT (frozen backbone), ..."""
+    if task == "pretrain":
+        return "Pretraining"
+    if init == "scratch":
+        return "Scratch"
+    if lora:
+        return "ViNT + LoRA"
+    frozen = set(freeze)
+    if "backbone" in frozen:
+        return "ViNT (frozen backbone)"
+    if {"obs_encoder", "goal_encoder"} <= frozen or frozen == {"obs_encoder"}:
+        return "ViNT-FE"
+    if frozen:
+        return "ViNT (frozen " + "+".join(sorted(frozen)) + ")"
+    return "ViNT"
+
+
+def method_label(family: str, goal: str | None, adapter: str | None) -> str:
+    """A readable label of a job, naming the goal modality: ``"Scratch (GPS)"``, ``"ViNT + LoRA"`` ..."""
+    if family in ("Scratch", "Pretraining"):
+        short = GOAL_LABELS.get(goal or "", (None, goal or "?"))[1]
+        return f"{family} ({short})"
+    base = "ViNT (pretrained)" if family == "ViNT" else family
+    if adapter and adapter != "image":
+        return f"{base} + {ADAPTER_LABELS.get(adapter, adapter + ' adapter')}"
+    if goal and goal != "image":
+        return f"{base} ({GOAL_LABELS.get(goal, (None, goal))[1]})"
+    return base
+
+
+# ------------------------------------------------------------------------------------------------- rows
+def job_row(job: Path) -> dict[str, Any] | None:
+    """The table row of one job folder; None (with a warning) when it has no usable ``summary.json``."""
+    job = Path(job)
+    path = job / "summary.json"
+    if not path.is_file():
+        warnings.warn(f"skipping {job}: no summary.json (the job crashed, was killed or is still running)",
+                      JobSkippedWarning, stacklevel=2)
+        return None
+    try:
+        summary = json.loads(path.read_text())
+        if not isinstance(summary, dict):
+            raise ValueError("not a JSON object")
+    except (OSError, ValueError) as err:
+        warnings.warn(f"skipping {job}: unreadable summary.json ({err})", JobSkippedWarning, stacklevel=2)
+        return None
+    if summary.get("task") == "collect":
+        return None
+    cfg = _load_config(job)
+    evaluation = summary.get("evaluation") or {}
+    kind = "train" if "global_steps" in summary else "evaluate"
+    if kind == "train":
+        task, goal, adapter = summary.get("task"), summary.get("goal"), summary.get("adapter")
+        freeze = list(summary.get("freeze") or [])
+        lora = bool(summary.get("lora"))
+        init = _get(cfg, "task.init")
+        family = method_family(init, freeze, lora, task)
+        method = method_label(family, goal, adapter)
+    else:  # task=evaluate: a sanity policy or a trained checkpoint
+        task, goal, adapter, freeze, lora, init = evaluation.get("task"), evaluation.get("goal"), None, [], False, None
+        policy = evaluation.get("policy") or _get(cfg, "policy")
+        family = str(policy).capitalize() if policy in ("oracle", "straight") else f"Checkpoint ({task})"
+        method = family
+    metrics = summary.get("metrics") or {}
+    env, towns = _get(cfg, "env"), _get(cfg, "data.towns") or []
+    data = {  # what the training used (an evaluation job's own data settings mean nothing)
+        "train_env": "+".join(map(str, towns)) if towns else (env.get("name") if isinstance(env, dict) else env),
+        "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
+        "pool_hours": _get(cfg, "data.pool_hours"),
+    } if kind == "train" else {}
+    row: dict[str, Any] = {
+        "job_dir": str(job), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
+        "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
+        "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
+        "seed": summary.get("seed", _get(cfg, "seed")),
+        "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),
+        **{key: evaluation.get(key) for key in EVAL_METRICS},
+        "val_total_loss": metrics.get("val_total_loss"), "train_seconds": summary.get("train_seconds"),
+        "global_steps": summary.get("global_steps"), "trainable_params": summary.get("trainable_params"),
+        "total_params": summary.get("total_params"),
+    }
+    return {key: row.get(key) for key in COLUMNS}
+
+
+def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
+    """One row per job found under ``roots`` (see the module docstring)."""
+    rows = [job_row(job) for job in find_job_dirs(roots)]
+    return [row for row in rows if row is not None]
+
+
+# ------------------------------------------------------------------------------------------------ CSV
+def _cell(value: Any) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Write ``rows`` with the :data:`COLUMNS` header (missing values as empty cells); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(COLUMNS), extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({key: _cell(row.get(key)) for key in COLUMNS})
+    return path
+
+
+def _parse(key: str, text: str) -> Any:
+    if text == "":
+        return None
+    if key == "lora":
+        return text.lower() == "true"
+    if key in NUMERIC:
+        try:
+            number = float(text)
+        except ValueError:
+            return text
+        return int(number) if key in INTEGER and number.is_integer() else number
+    return text
+
+
+def read_csv(path: str | Path) -> list[dict[str, Any]]:
+    """Rows of a table written by :func:`write_csv`, numbers parsed back and empty cells as None."""
+    with open(path, newline="") as handle:
+        return [{key: _parse(key, value or "") for key, value in row.items()} for row in csv.DictReader(handle)]
+
+
+# ----------------------------------------------------------------------------------------- summaries
+def data_size(row: dict[str, Any]) -> float | None:
+    """The data size of a row in hours: the requested ``data.hours``, else the hours actually trained on."""
+    return row.get("data_hours") if row.get("data_hours") is not None else row.get("train_hours")
+
+
+def _mean(values: Iterable[Any]) -> float | None:
+    numbers = [float(v) for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    return sum(numbers) / len(numbers) if numbers else None
+
+
+def _family_sort_key(family: str) -> tuple:
+    return (FAMILY_ORDER.index(family), "") if family in FAMILY_ORDER else (len(FAMILY_ORDER), family)
+
+
+def paper_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The paper's adaptation table: one row per method family, columns :data:`PAPER_COLUMNS`.
+
+    Each cell is the mean over the evaluated jobs of that family and goal modality **at the largest data
+    size** the family was trained with for that modality (seeds and repeated jobs are averaged), so a sweep
+    over data sizes reports its full-data point, as the paper does. ``<column> hours`` gives that size and
+    ``<column> n`` the number of jobs averaged. Families without any evaluated job are left out.
+    """
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for row in rows:
+        if row.get("kind", "train") == "train" and row.get("success") is not None and row.get("goal") in GOAL_LABELS:
+            groups[(row["family"], row["goal"])].append(row)
+    table: dict[str, dict[str, Any]] = {}
+    for (family, goal), members in groups.items():
+        sizes = [data_size(r) for r in members if data_size(r) is not None]
+        largest = max(sizes) if sizes else None
+        chosen = [r for r in members if largest is None or data_size(r) == largest]
+        label = GOAL_LABELS[goal][0]
+        entry = table.setdefault(family, {"method": family, **{c: None for c in PAPER_COLUMNS}})
+        entry[f"{label} success"] = _mean(r["success"] for r in chosen)
+        if goal == "image":
+            entry["Images in-lane"] = _mean(r.get("in_lane") for r in chosen)
+        entry[f"{label} hours"] = largest
+        entry[f"{label} n"] = len(chosen)
+    return [table[f] for f in sorted(table, key=_family_sort_key)]
+
+
+def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None = None, digits: int = 3) -> str:
+    """``rows`` as a GitHub-markdown table (numbers rounded to ``digits``, missing values as ``–``)."""
+    columns = list(columns or (rows[0].keys() if rows else []))
+
+    def fmt(value: Any) -> str:
+        if value is None:
+            return "–"
+        if isinstance(value, float):
+            return f"{value:.{digits}f}"
+        return str(value)
+
+    lines = ["| " + " | ".join(columns) + " |", "|" + "|".join("---" for _ in columns) + "|"]
+    lines += ["| " + " | ".join(fmt(row.get(c)) for c in columns) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def success_curves(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, list[tuple[float, float, float, int]]]]:
+    """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of evaluated jobs."""
+    points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
+    for row in rows:
+        size = data_size(row)
+        if row.get("kind", "train") == "train" and row.get("success") is not None and size is not None:
+            points[row.get("goal") or "?"][row["family"]][float(size)].append(float(row["success"]))
+    curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
+    for goal, families in points.items():
+        curves[goal] = {}
+        for family, by_size in families.items():
+            curve = []
+            for size in sorted(by_size):
+                values = by_size[size]
+                mean = sum(values) / len(values)
+                std = math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))
+                curve.append((size, mean, std, len(values)))
+            curves[goal][family] = curve
+    return curves
+
+
+def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Success vs. data size, one panel per goal modality and one line per method family; saves a PNG.
+
+    Points are means over seeds with the standard deviation as error bars; the x axis is logarithmic when
+    the sizes span more than a factor of 10.
+    """
+    from matplotlib.figure import Figure  # no pyplot: no global state, no display backend needed
+
+    curves = success_curves(rows)
+    goals = [g for g in GOAL_LABELS if g in curves] + sorted(g for g in curves if g not in GOAL_LABELS)
+    fig = Figure(figsize=(4.2 * max(1, len(goals)), 3.6), layout="constrained")
+    axes = fig.subplots(1, max(1, len(goals)), squeeze=False)[0]
+    families = sorted({f for by_family in curves.values() for f in by_family}, key=_family_sort_key)
+    colors = {f: f"C{i % 10}" for i, f in enumerate(families)}  # one colour per family in every panel
+    for ax, goal in zip(axes, goals or [None]):
+        if goal is None:
+            ax.text(0.5, 0.5, "no evaluated jobs", ha="center", va="center", transform=ax.transAxes)
+            continue
+        sizes = []
+        for family in sorted(curves[goal], key=_family_sort_key):
+            curve = curves[goal][family]
+            xs, ys, errs = [p[0] for p in curve], [p[1] for p in curve], [p[2] for p in curve]
+            sizes += xs
+            ax.errorbar(xs, ys, yerr=errs, marker="o", capsize=3, label=family, color=colors[family])
+        if sizes and min(sizes) > 0 and max(sizes) / min(sizes) > 10:
+            ax.set_xscale("log")
+        ax.set_title(GOAL_TITLES.get(goal, f"{goal} goals"))
+        ax.set_xlabel("target-town data [h]")
+        ax.set_ylabel("success")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+# ------------------------------------------------------------------------------------------- notebook
+def execute_notebook(csv_path: str | Path, out: str | Path | None = None, notebook: str | Path = NOTEBOOK,
+                     timeout: int = 300) -> Path:
+    """Execute the analysis notebook on ``csv_path`` (nbclient) and save the executed copy; returns its path.
+
+    The copy goes to ``out`` (default: ``analysis.ipynb`` next to the CSV); the notebook writes its plot next
+    to the CSV.
+    """
+    import nbformat
+    from nbclient import NotebookClient
+
+    csv_path = Path(csv_path).resolve()
+    out = Path(out) if out is not None else csv_path.parent / Path(notebook).name
+    nb = nbformat.read(notebook, as_version=4)
+    previous = os.environ.get("RESULTS_CSV")
+    os.environ["RESULTS_CSV"] = str(csv_path)  # the kernel inherits the environment
+    try:
+        NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                       resources={"metadata": {"path": str(csv_path.parent)}}).execute()
+    finally:
+        if previous is None:
+            os.environ.pop("RESULTS_CSV", None)
+        else:
+            os.environ["RESULTS_CSV"] = previous
+    out.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, out)
+    return out
+
+
+# ------------------------------------------------------------------------------------------------- CLI
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m vint_adapt.results``: collect job folders into a CSV (and optionally plot / notebook)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m vint_adapt.results",
+        description="Collect sweep / run directories (job folders with summary.json) into one CSV table.",
+    )
+    parser.add_argument("dirs", nargs="+", help="sweep directories, run directories or any tree holding them")
+    parser.add_argument("--out", default=str(DEFAULT_CSV), help=f"CSV to write (default {DEFAULT_CSV})")
+    parser.add_argument("--plot", action="store_true", help=f"also write {PLOT_NAME} next to the CSV")
+    parser.add_argument("--notebook", action="store_true",
+                        help="also execute notebooks/analysis.ipynb on the CSV (copy saved next to it)")
+    args = parser.parse_args(argv)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", JobSkippedWarning)
+            rows = collect_rows(args.dirs)
+    except FileNotFoundError as err:
+        parser.error(str(err))
+    for warning in caught:
+        print(f"[vint_adapt] warning: {warning.message}", file=sys.stderr)
+    out = write_csv(rows, args.out)
+    evaluated = sum(1 for r in rows if r.get("success") is not None)
+    print(f"[vint_adapt] {len(rows)} jobs ({evaluated} evaluated) -> {out}")
+    table = paper_table(rows)
+    if table:
+        print(markdown_table(table, ["method", *PAPER_COLUMNS]))
+    if args.plot:
+        print(f"[vint_adapt] plot -> {plot_success_vs_data(rows, out.parent / PLOT_NAME)}")
+    if args.notebook:
+        print(f"[vint_adapt] executed notebook -> {execute_notebook(out)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
