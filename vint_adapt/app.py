@@ -37,7 +37,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
 def collect(cfg: DictConfig) -> dict[str, Any]:
     """``task=collect``: drive ``data.hours`` in ``env`` into the shared dataset cache (or ``data.root``)."""
-    from vint_adapt.datasets import ensure_town_dataset, town_dataset_dir
+    from vint_adapt.datasets import ensure_town_dataset
     from vint_adapt.sim.collect import collect_dataset
     from vint_adapt.sim.towns import resolve_town_config
 
@@ -47,7 +47,6 @@ def collect(cfg: DictConfig) -> dict[str, Any]:
         root = collect_dataset(town, Path(cfg.data.root), hours=hours, seed=cfg.data.collect_seed)
     else:
         root = ensure_town_dataset(cfg.paths.cache_dir, town, hours, cfg.data.collect_seed)
-        assert root == town_dataset_dir(cfg.paths.cache_dir, town.name, hours, cfg.data.collect_seed)
     print(f"[vint_adapt] dataset ready: {root}")
     return {"task": "collect", "town": town.name, "hours": hours, "dataset": str(root)}
 

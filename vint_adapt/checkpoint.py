@@ -251,11 +251,3 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
         raise CheckpointError(f"{path}: missing format tag '{FORMAT_TAG}'; not a vint_adapt checkpoint")
     return payload
 
-
-def is_vint_adapt_checkpoint(path: str | os.PathLike) -> bool:
-    """True when ``path`` is a vint_adapt weights-only checkpoint (cheap check, reads the file once)."""
-    try:
-        load_checkpoint(path)
-    except CheckpointError:
-        return False
-    return True

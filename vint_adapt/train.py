@@ -15,6 +15,7 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger
 from omegaconf import DictConfig, OmegaConf
 
+from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data
 from vint_adapt.model.vint import ViNT
 from vint_adapt.registry import get_task
@@ -183,13 +184,10 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     task = get_task(cfg.task.goal)()
     trainable, model, spec, base = build_run_model(cfg)
     train, val, roots = load_run_data(cfg)
-    sampling = dict(
-        context_size=cfg.backbone.context_size, len_traj_pred=cfg.backbone.len_traj_pred,
-        waypoint_spacing=cfg.data.waypoint_spacing, min_dist_cat=cfg.data.min_dist_cat,
-        max_dist_cat=cfg.data.max_dist_cat, min_action_distance=cfg.data.min_action_distance,
-        max_action_distance=cfg.data.max_action_distance, end_slack=cfg.data.end_slack,
-        learn_angle=cfg.backbone.learn_angle,
-    )
+    # the sampling settings: context and horizon from the backbone, the rest from data.*
+    sampling = {key: cfg.data[key] for key in SamplingConfig.__dataclass_fields__ if key in cfg.data}
+    sampling.update(context_size=cfg.backbone.context_size, len_traj_pred=cfg.backbone.len_traj_pred,
+                    learn_angle=cfg.backbone.learn_angle)
     features, offsets = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets

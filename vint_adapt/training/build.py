@@ -124,8 +124,3 @@ def load_model(path: str | Path) -> ViNT:
         load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=True)
     return model.eval()
 
-
-def parameters_equal(a: nn.Module, b: nn.Module) -> bool:
-    """True when two models hold identical parameters and buffers."""
-    sa, sb = a.state_dict(), b.state_dict()
-    return sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)

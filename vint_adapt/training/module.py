@@ -79,11 +79,15 @@ class ViNTModule(pl.LightningModule):
                 module.eval()
         return self
 
+    def on_fit_start(self) -> None:
+        """Find the frozen parts once: freezing does not change during a fit."""
+        self._frozen = self.frozen_modules()
+
     def on_train_batch_start(self, batch: Any, batch_idx: int) -> None:
         """Seed this step's randomness (dropout) from (seed, step) alone, so a resumed run repeats it, and
         re-assert eval mode of frozen parts (Lightning restores saved module modes after validation)."""
         torch.manual_seed(self.seed * 1_000_003 + self.global_step)
-        for module in self.frozen_modules():
+        for module in self._frozen:
             module.eval()
 
     # -- steps ---------------------------------------------------------------------------------------
