@@ -13,13 +13,18 @@ def two_layer_mlp(in_dim: int, hidden_dim: int, out_dim: int) -> nn.Sequential:
     return nn.Sequential(nn.Linear(in_dim, hidden_dim), nn.ReLU(), nn.Linear(hidden_dim, out_dim))
 
 
+LATENT_INIT_STD = 0.01
+
+
 class GPSAdapter(nn.Module):
     """Goal feature from a normalised ego-frame position ``[B, 2]``; the observation is ignored."""
 
     def __init__(self, token_dim: int, latent_dim: int = 3000, hidden_dim: int | None = None) -> None:
         super().__init__()
         self.feature_dim = int(token_dim)
-        self.latent = nn.Parameter(torch.randn(latent_dim))
+        # small init: a unit-variance latent of 3000 dims would drown the 2 goal inputs in the first layer
+        # (tokens of goals 2 m apart then differ by ~4 %, and the decoder learns to ignore the goal)
+        self.latent = nn.Parameter(LATENT_INIT_STD * torch.randn(latent_dim))
         self.mlp = two_layer_mlp(latent_dim + 2, hidden_dim or token_dim, token_dim)
 
     def forward(self, obs_current: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:

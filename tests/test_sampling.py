@@ -159,3 +159,24 @@ def test_set_epoch_reaches_persistent_workers(image_dataset):
         (batch,) = list(loader)
         assert torch.equal(batch["dist_label"], expected[epoch])
     assert not torch.equal(expected[0], expected[1])
+
+
+def test_perturbed_label_windows_are_left_out():
+    config = SamplingConfig(context_size=2, len_traj_pred=3)
+    # motion steps 10..12 were perturbed: labels of curr_time t cover steps t .. t+2
+    kept = [s.curr_time for s in build_samples_index([30], config, [[(10, 12)]])]
+    full = [s.curr_time for s in build_samples_index([30], config)]
+    assert set(full) - set(kept) == {8, 9, 10, 11, 12}
+    assert kept == [t for t in full if not (t <= 12 and t + 3 > 10)]
+    # spans are per trajectory
+    two = build_samples_index([30, 30], config, [[], [(10, 12)]])
+    assert sum(s.traj_index == 0 for s in two) == len(full)
+
+
+def test_perturbed_motion_spans_from_collector_info():
+    from vint_adapt.data.sampling import perturbed_motion
+
+    info = {"perturbations": [{"start_frame": 9, "end_frame": 12, "steering": 0.1},
+                              {"start_frame": 0, "end_frame": 2, "steering": -0.1}]}
+    assert perturbed_motion(info) == [(8, 11), (0, 1)]
+    assert perturbed_motion({}) == []

@@ -164,3 +164,22 @@ def test_refuses_other_collection(dataset, tmp_path):
     (tmp_path / "stuff.txt").write_text("mine")
     with pytest.raises(DatasetError, match="not empty"):
         collect_dataset("target", tmp_path, hours=0.005, seed=0, progress=False)
+
+
+def test_no_sample_learns_from_a_perturbed_step(dataset, meta):
+    """Labels are the executed future: samples whose label covers injected steering are dropped."""
+    from vint_adapt.data.dataset import ViNTDataset
+    from vint_adapt.registry import get_task
+
+    trajectories = load_dataset(dataset, split="train") + load_dataset(dataset, split="test")
+    task = get_task("position")()
+    kept = ViNTDataset(trajectories, task)
+    everything = ViNTDataset(trajectories, task, skip_perturbed=False)
+    assert 0 < len(kept) < len(everything)
+    horizon = kept.config.len_traj_pred
+    for sample in kept.samples:
+        for p in trajectories[sample.traj_index].info["perturbations"]:
+            first, last = p["start_frame"] - 1, p["end_frame"] - 1
+            assert not (sample.curr_time <= last and sample.curr_time + horizon > first)
+    dropped = {(s.traj_index, s.curr_time) for s in everything.samples} - {(s.traj_index, s.curr_time) for s in kept.samples}
+    assert len(dropped) == len(everything) - len(kept)

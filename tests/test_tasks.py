@@ -147,6 +147,16 @@ def test_gps_adapter_shapes_and_gradients():
     assert get_adapter("gps")(token_dim=16).latent.shape == (3000,)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_gps_goal_is_not_drowned_by_the_latent_at_init(seed):
+    """Goals 2 normalised units apart give tokens that differ by a large share of their size. With a
+    unit-variance 3000-d latent the share was ~4 % and fine-tuned policies learnt to ignore the goal."""
+    torch.manual_seed(seed)
+    adapter = get_adapter("gps")(token_dim=512)
+    tokens = adapter(None, torch.tensor([[4.0, 1.0], [4.0, -1.0]]))
+    assert (tokens[0] - tokens[1]).norm() > 0.15 * tokens.norm(dim=1).mean()
+
+
 def test_command_adapter_shapes_and_gradients():
     adapter = get_adapter("command")(token_dim=24, latent_dim=40, hidden_dim=64)
     obs = torch.randn(3, 3, 8, 8)

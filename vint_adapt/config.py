@@ -71,6 +71,7 @@ class DataConfig:
     end_slack: int = 0
     image_size: List[int] = field(default_factory=lambda: [64, 85])
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
+    skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
 
 
 @dataclass
@@ -82,6 +83,7 @@ class OptimConfig:
     schedule: str = "cosine"
     warmup_epochs: float = 4.0
     min_lr_ratio: float = 0.0
+    bn_calibration_batches: int = 32  # training batches that refill the trained BNs' statistics (0 = off)
 
 
 @dataclass

@@ -15,8 +15,10 @@ log = logging.getLogger(__name__)
 
 
 def town_dataset_dir(cache_dir: str | Path, town_name: str, hours: float, seed: int) -> Path:
-    """The cache folder of a collected town dataset (one per town, size and seed)."""
-    return Path(cache_dir) / "datasets" / f"{town_name}_{hours:g}h_seed{seed}"
+    """The cache folder of a collected town dataset (one per town, size, seed and collector version)."""
+    from vint_adapt.sim.collect import COLLECTOR_VERSION
+
+    return Path(cache_dir) / "datasets" / f"{town_name}_{hours:g}h_seed{seed}_v{COLLECTOR_VERSION}"
 
 
 def ensure_town_dataset(cache_dir: str | Path, town: Any, hours: float, seed: int, progress: bool = True) -> Path:

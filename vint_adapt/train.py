@@ -187,7 +187,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     # the sampling settings: context and horizon from the backbone, the rest from data.*
     sampling = {key: cfg.data[key] for key in SamplingConfig.__dataclass_fields__ if key in cfg.data}
     sampling.update(context_size=cfg.backbone.context_size, len_traj_pred=cfg.backbone.len_traj_pred,
-                    learn_angle=cfg.backbone.learn_angle)
+                    learn_angle=cfg.backbone.learn_angle, skip_perturbed=cfg.data.skip_perturbed)
     features, offsets = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets
@@ -195,7 +195,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     module = ViNTModule(
         trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
         schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
-        seed=cfg.seed, frame_features=features,
+        seed=cfg.seed, frame_features=features, bn_calibration_batches=cfg.optim.bn_calibration_batches,
     )
     n_trainable, n_total = count_parameters(model)
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

@@ -14,6 +14,7 @@ from vint_adapt.data.sampling import (
     action_mask,
     build_goals_index,
     build_samples_index,
+    perturbed_motion,
     sample_rng,
 )
 from vint_adapt.data.trajectory import Trajectory
@@ -52,6 +53,7 @@ class ViNTDataset(Dataset):
         normalize: bool = True,
         seed: int = 0,
         frame_offsets: Sequence[int] | None = None,
+        skip_perturbed: bool = True,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame feature table), items also carry
@@ -72,7 +74,10 @@ class ViNTDataset(Dataset):
         self.normalize = normalize
         self.seed = int(seed)
         lengths = [len(t) for t in self.trajectories]
-        self.samples = build_samples_index(lengths, self.config)
+        # labels are the executed future: where it includes an injected steering perturbation it shows bad
+        # driving, so those samples are left out (the frames stay in context windows and as goals)
+        excluded = [perturbed_motion(t.info) for t in self.trajectories] if skip_perturbed else None
+        self.samples = build_samples_index(lengths, self.config, excluded)
         self.goals_index = build_goals_index(lengths)
         self._epoch = torch.zeros((), dtype=torch.int64).share_memory_()
 
@@ -89,10 +94,14 @@ class ViNTDataset(Dataset):
         return len(self.samples)
 
     def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        return self.item(index, self.epoch)
+
+    def item(self, index: int, epoch: int) -> dict[str, torch.Tensor]:
+        """Sample ``index`` with the goal draw of ``epoch`` (``dataset[index]`` uses the current epoch)."""
         sample = self.samples[index]
         cfg = self.config
         traj = self.trajectories[sample.traj_index]
-        rng = sample_rng(self.seed, self.epoch, index)
+        rng = sample_rng(self.seed, epoch, index)
         draw = self.task.draw_goal(rng, sample, self.trajectories, self.goals_index, cfg)
 
         spacing = cfg.waypoint_spacing

@@ -66,17 +66,37 @@ class GoalDraw:
     distance: int
 
 
-def build_samples_index(traj_lengths: Sequence[int], config: SamplingConfig) -> list[Sample]:
-    """Samples index over trajectories of the given lengths (official ``samples_index``)."""
+def build_samples_index(traj_lengths: Sequence[int], config: SamplingConfig,
+                        excluded_motion: Sequence[Sequence[tuple[int, int]]] | None = None) -> list[Sample]:
+    """Samples index over trajectories of the given lengths (official ``samples_index``).
+
+    ``excluded_motion`` (ours, optional): per trajectory, ``(first, last)`` frame spans whose motion
+    ``k -> k + 1`` must not be learnt from (an injected steering perturbation). A sample is dropped when its
+    action label covers any such step, i.e. ``curr_time <= last`` and ``curr_time + H * spacing > first``.
+    """
     spacing = config.waypoint_spacing
     max_frames = config.effective_max_dist_cat * spacing
+    horizon = config.len_traj_pred * spacing
     samples = []
     for traj_index, length in enumerate(traj_lengths):
         begin = config.context_size * spacing
-        end = length - config.end_slack - config.len_traj_pred * spacing
+        end = length - config.end_slack - horizon
+        spans = excluded_motion[traj_index] if excluded_motion is not None else ()
         for curr_time in range(begin, end):
+            if any(curr_time <= last and curr_time + horizon > first for first, last in spans):
+                continue
             samples.append(Sample(traj_index, curr_time, min(max_frames, length - curr_time - 1)))
     return samples
+
+
+def perturbed_motion(info: dict) -> list[tuple[int, int]]:
+    """``(first, last)`` motion-step spans of a collected trajectory's steering perturbations (its info).
+
+    A perturbation recorded as frames ``[start_frame, end_frame)`` (the first frame captured after it began,
+    the first frame at or after it ended) replaced the steering during the steps ``start_frame - 1`` to
+    ``end_frame - 1``. Datasets without our metadata have none.
+    """
+    return [(max(int(p["start_frame"]) - 1, 0), int(p["end_frame"]) - 1) for p in info.get("perturbations", ())]
 
 
 def build_goals_index(traj_lengths: Sequence[int]) -> np.ndarray:

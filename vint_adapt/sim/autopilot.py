@@ -120,15 +120,18 @@ class LaneRecovery:
 
     autopilot: RouteAutopilot
     rng: np.random.Generator
-    mean_interval: float = 7.0  # [s] between perturbations (exponential), after a 2 s refractory time
-    duration: tuple[float, float] = (0.4, 0.6)  # [s]
-    steer: tuple[float, float] = (0.04, 0.12)  # |replacement steering| [rad]
+    # frequent and strong enough that off-centre states are common in the data (about 1 frame in 5 more than
+    # 0.3 m off): a policy trained on near-perfect driving never sees the states its own drift leads to
+    mean_interval: float = 2.0  # [s] between perturbations (exponential), after ``refractory`` seconds
+    refractory: float = 1.0  # [s] after the car is back in the lane centre
+    duration: tuple[float, float] = (0.4, 0.9)  # [s]
+    steer: tuple[float, float] = (0.06, 0.2)  # |replacement steering| [rad]
     settle_offset: float = 0.3  # [m]
     junction_clearance: float = 12.0  # no perturbation this close before / inside a junction [m]
     windows: list[dict] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self._next = 2.0 + float(self.rng.exponential(self.mean_interval))
+        self._next = 2.0 + float(self.rng.exponential(self.mean_interval))  # the first one after 2 s at least
         self._active: dict | None = None
 
     def __call__(self, env: TownEnv) -> np.ndarray:
@@ -142,7 +145,7 @@ class LaneRecovery:
             elif abs(env.lateral_offset) < self.settle_offset:
                 window["t_recovered"] = t
                 self._active = None
-                self._next = t + 2.0 + float(self.rng.exponential(self.mean_interval))
+                self._next = t + self.refractory + float(self.rng.exponential(self.mean_interval))
         elif t >= self._next and self._clear_of_junctions(env):
             duration = float(self.rng.uniform(*self.duration))
             angle = float(self.rng.uniform(*self.steer) * self.rng.choice([-1.0, 1.0]))

@@ -24,7 +24,7 @@ from vint_adapt.data.format import (FORMAT_VERSION, INFO_FILE, META_FILE, MIN_TR
                                     TrajectoryWriter, read_meta, remove_temporaries, write_json_atomic, write_split)
 from vint_adapt.sim.towns import TownConfig, resolve_town_config
 
-COLLECTOR_VERSION = 2
+COLLECTOR_VERSION = 3  # 3: stronger, more frequent lane-recovery perturbations
 FPS = 4
 SIM_HZ = 20
 STUCK_SECONDS = 8.0

@@ -78,5 +78,13 @@ class ViNTDataModule(pl.LightningDataModule):
     def train_dataloader(self) -> DataLoader:  # noqa: D102 - Lightning hook
         return self._loader(self.train_set, EpochShuffleSampler(self.train_set, self.seed))
 
+    def calibration_batches(self, count: int) -> list[dict[str, Any]]:
+        """``count`` fixed training batches (the same at every call and after a resume; epoch-0 goal draws)
+        for recomputing BatchNorm statistics."""
+        order = torch.randperm(len(self.train_set), generator=torch.Generator().manual_seed(self.seed + 0xB0))
+        indices = order[: count * self.batch_size].tolist()
+        return [collate([self.train_set.item(i, epoch=0) for i in indices[k:k + self.batch_size]])
+                for k in range(0, len(indices), self.batch_size)]
+
     def val_dataloader(self) -> list[DataLoader]:  # noqa: D102 - Lightning hook
         return [self._loader(self.val_set, None)] if self.val_set is not None and len(self.val_set) else []

@@ -48,6 +48,7 @@ class ViNTModule(pl.LightningModule):
         alpha: float = 0.5,
         seed: int = 0,
         frame_features: torch.Tensor | None = None,
+        bn_calibration_batches: int = 32,
     ) -> None:
         super().__init__()
         self.model = model
@@ -59,6 +60,8 @@ class ViNTModule(pl.LightningModule):
         self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
         self.alpha = alpha
         self.seed = seed
+        self.bn_calibration_batches = int(bn_calibration_batches)
+        self._calibrated_at: int | None = None
         self.train_metrics = make_loss_metrics("train/", learn_angle)
         self.val_metrics = make_loss_metrics("val/", learn_angle)
 
@@ -95,15 +98,18 @@ class ViNTModule(pl.LightningModule):
         """uint8 context frames and a raw goal -> (dist_pred, action_pred)."""
         return self.model(normalize_frames(obs), prepare_goal(goal))
 
-    def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
+    def predict_batch(self, batch: dict[str, Any]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist_pred, action_pred) for a training batch (through the frozen-feature table when there is one)."""
         if self.frame_features is not None and "obs_index" in batch:
             from vint_adapt.model.feature_cache import forward_from_features
 
             features = self.frame_features[batch["obs_index"]]
             current = normalize_frames(batch["obs"][:, -3:])
-            dist_pred, action_pred = forward_from_features(self.model, features, prepare_goal(batch["goal"]), current)
-        else:
-            dist_pred, action_pred = self(batch["obs"], batch["goal"])
+            return forward_from_features(self.model, features, prepare_goal(batch["goal"]), current)
+        return self(batch["obs"], batch["goal"])
+
+    def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
+        dist_pred, action_pred = self.predict_batch(batch)
         return compute_losses(
             dist_pred.float(), batch["dist_label"], action_pred.float(), batch["actions"], batch["action_mask"],
             alpha=self.alpha, learn_angle=self.learn_angle,
@@ -127,6 +133,35 @@ class ViNTModule(pl.LightningModule):
     def on_train_epoch_end(self) -> None:  # noqa: D102 - Lightning hook
         self.log_dict(self.train_metrics.compute(), sync_dist=True)
         self.train_metrics.reset()
+
+    # -- BatchNorm statistics ----------------------------------------------------------------------------
+    def recalibrate_batchnorm(self) -> int:
+        """Recompute the trained BNs' statistics with the current weights (see :mod:`.batchnorm`); once per step."""
+        from vint_adapt.training.batchnorm import recalibrate_batchnorm, trainable_batchnorms
+
+        datamodule = getattr(self.trainer, "datamodule", None)
+        norms = trainable_batchnorms(self.model)
+        if (self.bn_calibration_batches <= 0 or not norms or self._calibrated_at == self.global_step
+                or not hasattr(datamodule, "calibration_batches")):
+            return 0
+        batches = datamodule.calibration_batches(self.bn_calibration_batches)
+        used = recalibrate_batchnorm(self.model, batches, lambda b: self.predict_batch(self._to_device(b)), norms)
+        self._calibrated_at = self.global_step
+        return used
+
+    def _to_device(self, batch: dict[str, Any]) -> dict[str, Any]:
+        return {key: value.to(self.device) for key, value in batch.items()}
+
+    def on_validation_epoch_start(self) -> None:
+        """Validate (and checkpoint) with BN statistics of the current weights."""
+        from lightning.pytorch.trainer.states import TrainerFn
+
+        if self.trainer.state.fn == TrainerFn.FITTING and not self.trainer.sanity_checking:
+            self.recalibrate_batchnorm()
+
+    def on_train_end(self) -> None:
+        """The final weights get their BN statistics even when the last epoch had no validation."""
+        self.recalibrate_batchnorm()
 
     def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:  # noqa: D102 - Lightning hook
         self.val_metrics.update(self._losses(batch), batch["obs"].shape[0])
