@@ -38,11 +38,8 @@ from benchmarks.common import device_name, interleaved_medians, load_average, ma
 from vint_adapt import ViNT  # noqa: E402
 from vint_adapt.inference import ViNTPolicy, inference_copy  # noqa: E402
 from vint_adapt.model.fast import optimize_for_speed  # noqa: E402
-from vint_adapt.model.feature_cache import (  # noqa: E402
-    forward_from_features,
-    freeze_encoder,
-    freeze_obs_encoder,
-)
+from vint_adapt.model.feature_cache import forward_from_features  # noqa: E402
+from vint_adapt.model.freezing import freeze_obs_encoder, set_train_mode  # noqa: E402
 
 BATCH = 16
 H, W = 64, 85
@@ -78,7 +75,7 @@ def loss_of(dist: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
 def make_step(model, batch_fn, forward, device, autocast_dtype=None):
     params = [p for p in model.parameters() if p.requires_grad]
     opt = torch.optim.AdamW(params, lr=1e-4, weight_decay=0.01)
-    model.train()
+    set_train_mode(model, True)  # frozen parts in eval mode, as in training
     batch = batch_fn()
 
     def step() -> None:
@@ -160,10 +157,8 @@ def bench_training(device, repeats, results, log):
     # --- frozen encoders (ViNT-FE)
     plain = copy.deepcopy(base_model)
     freeze_obs_encoder(plain)
-    freeze_encoder(plain.goal_encoder)
+    plain.goal_encoder.requires_grad_(False)
     fast = optimize_for_speed(copy.deepcopy(plain))
-    freeze_obs_encoder(fast)
-    freeze_encoder(fast.goal_encoder)
     log("training: frozen encoder ...")
     rows["frozen_encoder"] = interleaved_medians(
         {
@@ -265,10 +260,12 @@ def bench_inference(device, repeats, results, log):
     gps_model.set_goal_encoder(gps_encoder())
     gps_model.eval()
     policy_gps = ViNTPolicy(gps_model)
+    policy_gps_bf16 = ViNTPolicy(gps_model, decoder_dtype=torch.bfloat16)
     gps_goal = torch.tensor([[1.0, 0.5]], device=device)
     for p in (policy_image, policy_plain_cache):
         p.step(frame, goal_img)
     policy_gps.step(frame, gps_goal)
+    policy_gps_bf16.step(frame, gps_goal)
 
     def full():
         with torch.no_grad():
@@ -281,6 +278,7 @@ def bench_inference(device, repeats, results, log):
             "rolling_cache_plain_model": lambda: policy_plain_cache.step(frame, goal_img),
             "rolling_cache_optimized_image_goal": lambda: policy_image.step(frame, goal_img),
             "rolling_cache_optimized_gps_goal": lambda: policy_gps.step(frame, gps_goal),
+            "rolling_cache_optimized_gps_goal_bf16_decoder": lambda: policy_gps_bf16.step(frame, gps_goal),
             "image_goal_encoder_alone_optimized": lambda: _goal_encoder_alone(policy_image, device),
         },
         repeats * 4, device=device,

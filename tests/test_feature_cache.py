@@ -12,9 +12,9 @@ from vint_adapt.model.feature_cache import (
     FrameFeatureCache,
     compute_frame_features,
     forward_from_features,
-    freeze_obs_encoder,
     gather_context,
 )
+from vint_adapt.model.freezing import freeze_obs_encoder, set_train_mode
 from vint_adapt.registry import get_adapter
 
 
@@ -52,7 +52,7 @@ def train(model: ViNT, frame_array: np.ndarray, features: torch.Tensor | None, s
     trainable = [p for p in model.parameters() if p.requires_grad]
     assert trainable and not any(p.requires_grad for p in model.obs_encoder.parameters())
     opt = torch.optim.AdamW(trainable, lr=1e-3, weight_decay=0.01)
-    model.train()
+    set_train_mode(model, True)
     losses = []
     for step in range(steps):
         index = windows(4, step)
@@ -135,3 +135,16 @@ def test_eval_forward_from_features_equals_forward() -> None:
         d1, a1 = forward_from_features(model, gather_context(features, index), goal)
     torch.testing.assert_close(d1, d0, rtol=0, atol=1e-5)
     torch.testing.assert_close(a1, a0, rtol=0, atol=1e-5)
+
+
+def test_a_frozen_encoder_runs_in_eval_mode_while_the_rest_trains() -> None:
+    model = set_train_mode(gps_model(), True)
+    assert not any(m.training for m in model.obs_encoder.modules())  # trunk and pooled dropout alike
+    assert model.decoder.training and model.goal_encoder.training
+    x = images_for(frames(), windows(2, 0))
+    with torch.no_grad():
+        torch.manual_seed(1)
+        first = model.encode_observations(x)
+        torch.manual_seed(2)
+        second = model.encode_observations(x)
+    torch.testing.assert_close(first, second, rtol=0, atol=0)  # no dropout draw reaches the frozen part

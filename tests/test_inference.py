@@ -76,6 +76,26 @@ def test_policy_gps_batch_of_envs() -> None:
     torch.testing.assert_close(dist, d_ref, rtol=0, atol=1e-5)
 
 
+def test_bf16_decoder_stays_close_to_fp32() -> None:
+    model = small_vint(context=1)
+    model.set_goal_encoder(get_adapter("gps")(token_dim=512))
+    model.eval()
+    exact, fast = ViNTPolicy(model), ViNTPolicy(model, decoder_dtype=torch.bfloat16)
+    assert next(fast.model.decoder.parameters()).dtype == torch.bfloat16
+    assert next(fast.model.obs_encoder.parameters()).dtype == torch.float32
+    goal = torch.tensor([[4.0, 1.0]])
+    for frame in frame_stream(3):
+        d0, a0 = exact.step(frame, goal)
+        d1, a1 = fast.step(frame, goal)
+        assert a1.dtype == torch.float32
+        # bf16 keeps 8 bits of mantissa: outputs within a few 1e-2 of fp32 (normalised units; 1 unit = one
+        # waypoint spacing, 2 m in the target town)
+        torch.testing.assert_close(a1, a0, rtol=0, atol=5e-2)
+        torch.testing.assert_close(d1, d0, rtol=0.02, atol=5e-2)
+    with pytest.raises(ValueError, match="optimize=True"):
+        ViNTPolicy(model, optimize=False, decoder_dtype=torch.bfloat16)
+
+
 def test_policy_leaves_callers_model_untouched() -> None:
     model = small_vint(context=1)
     keys = list(model.state_dict())

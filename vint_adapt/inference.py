@@ -78,6 +78,7 @@ def inference_copy(model: nn.Module, fold_bn: bool = True, channels_last: bool =
 
 
 # --------------------------------------------------------------------------------------------- the policy
+DECODER_PARTS = ("decoder", "dist_predictor", "action_predictor")  # what ``decode`` runs
 def _as_normalized_frames(frame: Any) -> torch.Tensor:
     """uint8 ``[H, W, 3]`` / ``[B, H, W, 3]`` or normalised float ``[3, H, W]`` / ``[B, 3, H, W]`` → ``[B, 3, H, W]``."""
     if isinstance(frame, np.ndarray):
@@ -101,11 +102,21 @@ class ViNTPolicy:
     ``step(frame, goal) -> (dist [B, 1], actions [B, H, 4 or 2])``; ``frame`` is the new current frame
     (uint8 ``[H, W, 3]`` / ``[B, H, W, 3]``, or ImageNet-normalised float ``[B, 3, H, W]``); ``goal`` is what
     the goal encoder takes (for the image goal encoder a goal frame in the same formats). ``reset()`` starts
-    a new episode. ``optimize=False`` runs the caller's model as is (no copy).
+    a new episode. ``optimize=False`` runs the caller's model as is (no copy). ``decoder_dtype=torch.bfloat16``
+    runs the Transformer and heads in bf16 (faster at batch 1 on CPUs with bf16 support; not exact).
     """
 
-    def __init__(self, model: nn.Module, optimize: bool = True, fold_bn: bool = True, channels_last: bool = True) -> None:
+    def __init__(self, model: nn.Module, optimize: bool = True, fold_bn: bool = True, channels_last: bool = True,
+                 decoder_dtype: torch.dtype = torch.float32) -> None:
         self.model = inference_copy(model, fold_bn=fold_bn, channels_last=channels_last) if optimize else model.eval()
+        # the Transformer and heads read ~60 MB of weights for 7 tokens: at batch 1 they are bound by memory
+        # bandwidth, so bf16 weights halve their time (opt-in: outputs move by ~1e-3, no longer exact)
+        self.decoder_dtype = decoder_dtype
+        if decoder_dtype != torch.float32:
+            if not optimize:
+                raise ValueError("decoder_dtype needs optimize=True (it converts the inference copy)")
+            for name in DECODER_PARTS:
+                getattr(self.model, name).to(decoder_dtype)
         self.context = int(self.model.context_size) + 1
         self._tokens: torch.Tensor | None = None  # [B, P+1, D], oldest first
         self._image_goal = hasattr(self.model.goal_encoder, "late_fusion")
@@ -139,7 +150,9 @@ class ViNTPolicy:
         goal_token = self.model.compress_goal_enc(self.model.goal_encoder(current, goal))
         if goal_token.dim() == 2:
             goal_token = goal_token.unsqueeze(1)
-        return self.model.decode(torch.cat([self._tokens, goal_token], dim=1))
+        tokens = torch.cat([self._tokens, goal_token], dim=1).to(self.decoder_dtype)
+        dist, actions = self.model.decode(tokens)
+        return dist.float(), actions.float()
 
 
 # ------------------------------------------------------------------------------------------------- export

@@ -16,6 +16,8 @@ What it changes (each measured on the 2-core CPU, see ``benchmarks/bench_model.p
 * Depthwise convs whose input is tiny (the last stages see 4x5 and 2x2 maps at 64x85) are computed as one
   batched matmul per channel with a [out_pixels, in_pixels] matrix gathered from the kernel (exactly the same
   sums; oneDNN's depthwise kernels, and above all their backward, are very slow at these sizes).
+* Inference only (no autograd): 1x1 convs run as one matmul over pixels, and the small-map matrices are
+  gathered once per weight version; at batch 1 both were per-call overhead.
 * drop-connect multiplies once (``x * (mask / keep)``) instead of dividing then multiplying; same RNG draw.
 * Optional channels_last memory format (faster depthwise / BN kernels on CPU, and on GPU with tensor cores).
 * Optional ``torch.compile`` of the encoders (opt-in; see the benchmark for compile time and gain).
@@ -78,11 +80,18 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
         self._fast_pad4 = (left, right, top, bottom)
         self._fast_symmetric = left == right and top == bottom
         self._fast_index_maps: dict = {}
+        self._fast_matrices: dict = {}
+        self._fast_pointwise = (tuple(self.kernel_size) == (1, 1) and tuple(self.stride) == (1, 1)
+                                and self.groups == 1 and self._fast_pad4 == (0, 0, 0, 0))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:  # type: ignore[override]
         if self._fast_input_channels_last and x.dim() == 4:
             x = x.contiguous(memory_format=torch.channels_last)
         pad = self._fast_pad4
+        if not torch.is_grad_enabled() and self._fast_pointwise and x.device.type == "cpu" and x.dim() == 4:
+            # inference: a 1x1 conv is a matmul over pixels; oneDNN / im2col add ~40 us a call at batch 1
+            out = F.linear(x.permute(0, 2, 3, 1), self.weight.reshape(self.out_channels, self.in_channels), self.bias)
+            return out.permute(0, 3, 1, 2)
         depthwise = self.groups > 1 and self.groups == self.in_channels == self.out_channels
         if (
             depthwise
@@ -107,8 +116,16 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
             maps = _depthwise_index_map(h, w, self.kernel_size[0], self.stride[0], self._fast_pad4, x.device)
             self._fast_index_maps[key] = maps
         index, mask, out_h, out_w = maps
-        weight = self.weight.reshape(c, -1)
-        matrix = weight[:, index] * mask.to(weight.dtype)  # [C, O, P]; autograd carries the gather
+        if torch.is_grad_enabled():
+            weight = self.weight.reshape(c, -1)
+            matrix = weight[:, index] * mask.to(weight.dtype)  # [C, O, P]; autograd carries the gather
+        else:  # inference: gather once per weight version (the gather was a quarter of a batch-1 forward)
+            version = (key, self.weight.dtype, self.weight.data_ptr(), self.weight._version)
+            cached = self._fast_matrices.get(key)
+            if cached is None or cached[0] != version:
+                cached = (version, self.weight.reshape(c, -1)[:, index] * mask.to(self.weight.dtype))
+                self._fast_matrices[key] = cached
+            matrix = cached[1]
         y = _SmallMapDepthwise.apply(x, matrix, out_h, out_w)
         if self.bias is not None:
             y = y + self.bias.view(1, c, 1, 1)

@@ -4,18 +4,15 @@ When the observation encoder is frozen, its pooled features depend only on (enco
 dataset frame appears in up to P+1 = 6 context windows and in every epoch, so computing them once and
 training on the cache removes the EfficientNet from the training step entirely (forward *and* backward).
 
-Semantics (the assumption this module states and enforces): a **frozen encoder** means its convolutional
-trunk runs in eval mode (BatchNorm uses its running statistics and they do not drift; no drop-connect) and
-gets no gradient. ViNT's dropout (p=0.2) on the *pooled* features is not part of the trunk: it still follows
-the model's train/eval mode, and the cached path applies it after reading the cache, over the same
-frame-major ``[(P+1)·B, 1280]`` layout as the image path, so with the same seed it draws the same mask.
-:func:`freeze_obs_encoder` puts a model into exactly these semantics, so the image path and the cached path
-train identically (tests/test_feature_cache.py checks a few AdamW steps). ``compress_obs_enc`` (the
-1280→512 linear) stays trainable: the cache holds the 1280-wide pooled features, before it.
+Semantics: those of :mod:`vint_adapt.model.freezing`: a frozen encoder gets no gradient and runs wholly in
+eval mode (BatchNorm on its running statistics, no drop-connect, no pooled-feature dropout), so its pooled
+features are a function of the frame alone, and the image path and the cached path train identically
+(tests/test_feature_cache.py checks a few AdamW steps). ``compress_obs_enc`` (the 1280→512 linear) stays
+trainable: the cache holds the 1280-wide pooled features, before it.
 
 Typical use::
 
-    freeze_obs_encoder(model)
+    freeze_obs_encoder(model)                                             # vint_adapt.model.freezing
     cache = FrameFeatureCache("~/.cache/vint_adapt/features")
     feats = cache.get_or_compute(model.obs_encoder, frames_uint8)        # [N, 1280], N dataset frames
     obs_feats = gather_context(feats, context_frame_index)                # [B, P+1, 1280]
@@ -165,50 +162,6 @@ class FrameFeatureCache:
             raise
 
 
-# ------------------------------------------------------------------------------------- frozen-encoder mode
-def _force_trunk_eval(encoder: nn.Module) -> None:
-    for name, module in encoder.named_modules():
-        if module is not encoder and name != "_dropout":
-            module.training = False
-
-
-class _TrunkEvalHook:
-    """Forward pre-hook on the stem conv (``pooled_features`` never calls the encoder's own ``forward``)."""
-
-    def __init__(self, encoder: nn.Module) -> None:
-        self.encoder_ref = [encoder]  # a list, so the encoder is not registered as a submodule
-
-    def __call__(self, _module: nn.Module, _inputs: Any) -> None:
-        _force_trunk_eval(self.encoder_ref[0])
-
-
-def freeze_encoder(encoder: nn.Module) -> nn.Module:
-    """Freeze one efficientnet_pytorch encoder with the frozen-encoder semantics, in place.
-
-    No gradients for its parameters; its trunk always runs in eval mode (a forward pre-hook on the stem
-    re-applies that after any ``model.train()``), while its pooled-feature dropout keeps following the
-    model's mode. Also right for the image goal encoder of a ViNT-FE run. Returns ``encoder``.
-    """
-    encoder.requires_grad_(False)
-    stem = encoder._conv_stem
-    if not any(isinstance(h, _TrunkEvalHook) for h in stem._forward_pre_hooks.values()):
-        stem.register_forward_pre_hook(_TrunkEvalHook(encoder))
-    _force_trunk_eval(encoder)
-    return encoder
-
-
-def freeze_obs_encoder(model: nn.Module) -> nn.Module:
-    """:func:`freeze_encoder` on ``model.obs_encoder`` (the condition for training on cached features)."""
-    freeze_encoder(model.obs_encoder)
-    return model
-
-
-def is_obs_encoder_frozen(model: nn.Module) -> bool:
-    """Whether :func:`freeze_obs_encoder` was applied (the condition for training on cached features)."""
-    stem = model.obs_encoder._conv_stem
-    return any(isinstance(h, _TrunkEvalHook) for h in stem._forward_pre_hooks.values())
-
-
 # ------------------------------------------------------------------------------------------ cached forward
 def gather_context(features: torch.Tensor, frame_index: torch.Tensor) -> torch.Tensor:
     """Per-frame features ``[N, C]`` and context frame indices ``[B, P+1]`` (oldest→current) → ``[B, P+1, C]``."""
@@ -224,7 +177,7 @@ def encode_observation_features(model: nn.Module, obs_features: torch.Tensor) ->
     flat = obs_features.transpose(0, 1).reshape(frames * batch, width)
     encoder = model.obs_encoder
     if encoder._global_params.include_top:
-        flat = encoder._dropout(flat)  # follows the model's train/eval mode, as in the image path
+        flat = encoder._dropout(flat)  # the encoder's own mode: off for a frozen (eval-mode) encoder
     tokens = model.compress_obs_enc(flat)
     return tokens.reshape(frames, batch, model.obs_encoding_size).transpose(0, 1)
 

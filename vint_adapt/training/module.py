@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.training.loss import compute_losses
 from vint_adapt.training.metrics import make_loss_metrics
 
@@ -65,26 +66,16 @@ class ViNTModule(pl.LightningModule):
         self.train_metrics = make_loss_metrics("train/", learn_angle)
         self.val_metrics = make_loss_metrics("val/", learn_angle)
 
-    # -- frozen parts -------------------------------------------------------------------------------
-    def frozen_modules(self) -> list[nn.Module]:
-        """Submodules with parameters, all frozen: kept in eval mode (no BN statistics drift, no dropout)."""
-        return [
-            module
-            for module in self.model.modules()
-            if any(True for _ in module.parameters()) and not any(p.requires_grad for p in module.parameters())
-        ]
-
+    # -- frozen parts (semantics: vint_adapt.model.freezing) -------------------------------------------
     def train(self, mode: bool = True) -> "ViNTModule":
         """Switch modes, but keep wholly frozen submodules (and their BN/dropout) in eval mode."""
         super().train(mode)
-        if mode:
-            for module in self.frozen_modules():
-                module.eval()
+        set_train_mode(self.model, mode, getattr(self, "_frozen", None))
         return self
 
     def on_fit_start(self) -> None:
         """Find the frozen parts once: freezing does not change during a fit."""
-        self._frozen = self.frozen_modules()
+        self._frozen = frozen_submodules(self.model)
 
     def on_train_batch_start(self, batch: Any, batch_idx: int) -> None:
         """Seed this step's randomness (dropout) from (seed, step) alone, so a resumed run repeats it, and
