@@ -128,6 +128,12 @@ def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backb
     a, b = load_model(straight_dir / "model.pt"), load_model(killed_dir / "model.pt")
     for key, value in a.state_dict().items():
         torch.testing.assert_close(b.state_dict()[key], value, rtol=0, atol=1e-6, msg=key)
+    # the metrics log survives the resume: the same steps as the uninterrupted run, each once
+    def steps(run_dir: Path) -> list[int]:
+        with (run_dir / "csv" / "metrics.csv").open() as fh:
+            return sorted(int(float(row["step"])) for row in csv.DictReader(fh) if row.get("train/total_loss_step"))
+    assert steps(killed_dir) == steps(straight_dir) and len(steps(straight_dir)) == 9
+    assert not (killed_dir / "csv" / "metrics_before_resume.csv").exists()
 
 
 def test_wrong_types_and_unknown_choices_are_clear_errors(workspace: Path) -> None:

@@ -163,6 +163,57 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
     return trainer, checkpoint
 
 
+KEPT_METRICS = "metrics_before_resume.csv"
+
+
+def keep_metrics_for_resume(run_dir: Path) -> None:
+    """Before a resumed fit: set ``csv/metrics.csv`` aside (Lightning's CSV logger deletes it on start).
+
+    Rows kept from an earlier interrupted resume are merged in, so several kills in a row lose nothing.
+    """
+    current, kept = run_dir / "csv" / "metrics.csv", run_dir / "csv" / KEPT_METRICS
+    if current.is_file():
+        _write_metrics(kept, _merge_metrics(_read_metrics(kept), _read_metrics(current)))
+        current.unlink()
+
+
+def restore_kept_metrics(run_dir: Path) -> None:
+    """After a resumed fit: ``csv/metrics.csv`` = the kept rows before the resume's first step + the new rows."""
+    current, kept = run_dir / "csv" / "metrics.csv", run_dir / "csv" / KEPT_METRICS
+    if kept.is_file():
+        _write_metrics(current, _merge_metrics(_read_metrics(kept), _read_metrics(current)))
+        kept.unlink()
+
+
+def _read_metrics(path: Path) -> list[dict[str, str]]:
+    import csv
+
+    if not path.is_file():
+        return []
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _merge_metrics(old: list[dict[str, str]], new: list[dict[str, str]]) -> list[dict[str, str]]:
+    """``old`` rows logged before the first step of ``new`` (a resume repeats the steps after its checkpoint), then ``new``."""
+    if not new:
+        return old
+    first = min(int(float(row["step"])) for row in new)
+    return [row for row in old if int(float(row["step"])) < first] + new
+
+
+def _write_metrics(path: Path, rows: list[dict[str, str]]) -> None:
+    import csv
+
+    keys = sorted({key for row in rows for key in row})
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(path)
+
+
 def resume_path(cfg: DictConfig, run_dir: Path) -> str | None:
     """The checkpoint to resume from: ``task.resume`` (a file, or ``auto`` = this run's last.ckpt)."""
     if not cfg.task.resume:
@@ -203,13 +254,17 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
           f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
     if not val:
         log.warning("the datasets have no test split: validation is skipped, 'best' follows the training loss")
+    resume = resume_path(cfg, run_dir)
+    if resume:
+        keep_metrics_for_resume(run_dir)
     trainer, checkpoint = make_trainer(cfg, run_dir, has_val=bool(val))
     for logger in trainer.loggers:
         logger.log_hyperparams({"trainable_params": n_trainable, "total_params": n_total,
                                 "train_hours": hours_of(train)})
     started = time.time()
     try:
-        trainer.fit(module, datamodule=datamodule, ckpt_path=resume_path(cfg, run_dir))
+        trainer.fit(module, datamodule=datamodule, ckpt_path=resume)
+        restore_kept_metrics(run_dir)
     finally:
         if cfg.logger.wandb:
             import wandb
