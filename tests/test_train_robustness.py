@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+
 import json
 from pathlib import Path
 
@@ -63,13 +65,20 @@ def test_subsample_by_hours_keeps_whole_trajectories_and_nests() -> None:
 
 def test_feature_cache_trains_like_the_image_path(workspace: Path, tiny_backbone: Path) -> None:
     """A frozen observation encoder read from the feature cache gives the same run as running it."""
-    models = {}
+    models, losses = {}, {}
     for flag in ("true", "false"):
         run_dir = workspace / f"fe_cache_{flag}"
         proc = run_cli("task=frozen_encoder", *TINY, f"data.feature_cache={flag}", f"backbone.checkpoint={tiny_backbone}",
                        f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
         assert ("training steps skip the encoder" in proc.stdout) == (flag == "true")
         models[flag] = torch.load(run_dir / "model.pt", weights_only=True)["state_dict"]
+        with (run_dir / "csv" / "metrics.csv").open() as fh:
+            losses[flag] = [float(r["train/total_loss_step"]) for r in csv.DictReader(fh) if r.get("train/total_loss_step")]
+    assert len(losses["true"]) == 2
+    np.testing.assert_allclose(losses["true"], losses["false"], rtol=1e-5)
+    # the cache batches frames differently from a training step, so features differ by float rounding; AdamW's
+    # first steps normalise each gradient entry, which turns rounding noise in near-zero entries into up to a
+    # fraction of the learning rate (1e-4 here): the weights agree to lr / 5
     for key, value in models["false"].items():
-        torch.testing.assert_close(models["true"][key], value, rtol=1e-4, atol=1e-5, msg=key)
+        torch.testing.assert_close(models["true"][key], value, rtol=1e-4, atol=2e-5, msg=key)
     assert any(p.name.startswith("frame_features_") for p in (workspace / ".cache" / "features").iterdir())

@@ -25,7 +25,7 @@ import torch
 from torch import nn
 
 from vint_adapt.data.transforms import normalize_frames
-from vint_adapt.model.fast import optimize_for_speed
+from vint_adapt.model.fast import enable_inference_paths, optimize_for_speed
 
 
 # ------------------------------------------------------------------------------------------- BN folding
@@ -71,7 +71,7 @@ def inference_copy(model: nn.Module, fold_bn: bool = True, channels_last: bool =
     """An eval-mode, no-grad copy of ``model`` with the fast forward (and BN folded if ``fold_bn``)."""
     fast = copy.deepcopy(model).eval()
     fast.requires_grad_(False)
-    optimize_for_speed(fast, channels_last=channels_last)
+    enable_inference_paths(optimize_for_speed(fast, channels_last=channels_last))
     if fold_bn:
         fold_batchnorm(fast)
     return fast

@@ -16,8 +16,10 @@ What it changes (each measured on the 2-core CPU, see ``benchmarks/bench_model.p
 * Depthwise convs whose input is tiny (the last stages see 4x5 and 2x2 maps at 64x85) are computed as one
   batched matmul per channel with a [out_pixels, in_pixels] matrix gathered from the kernel (exactly the same
   sums; oneDNN's depthwise kernels, and above all their backward, are very slow at these sizes).
-* Inference only (no autograd): 1x1 convs run as one matmul over pixels, and the small-map matrices are
-  gathered once per weight version; at batch 1 both were per-call overhead.
+* Inference copies only (:func:`enable_inference_paths`, used by :mod:`vint_adapt.inference`; under
+  ``torch.no_grad``): 1x1 convs run as one matmul over pixels, and the small-map matrices are gathered once per
+  weight version; at batch 1 both were per-call overhead. Training, validation and the feature cache keep
+  the training kernels, so cached features equal the image path's bit for bit.
 * drop-connect multiplies once (``x * (mask / keep)``) instead of dividing then multiplying; same RNG draw.
 * Optional channels_last memory format (faster depthwise / BN kernels on CPU, and on GPU with tensor cores).
 * Optional ``torch.compile`` of the encoders (opt-in; see the benchmark for compile time and gain).
@@ -74,6 +76,7 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
 
     _fast_input_channels_last: bool = False  # set on an encoder's stem: convert the input images
     _fast_small_maps: bool = True
+    _fast_inference: bool = False  # set by :func:`enable_inference_paths` on inference copies only
 
     def _fast_setup(self) -> None:
         left, right, top, bottom = _padding4(self)
@@ -88,7 +91,7 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
         if self._fast_input_channels_last and x.dim() == 4:
             x = x.contiguous(memory_format=torch.channels_last)
         pad = self._fast_pad4
-        if not torch.is_grad_enabled() and self._fast_pointwise and x.device.type == "cpu" and x.dim() == 4:
+        if self._fast_inference and self._fast_pointwise and not torch.is_grad_enabled() and x.device.type == "cpu":
             # inference: a 1x1 conv is a matmul over pixels; oneDNN / im2col add ~40 us a call at batch 1
             out = F.linear(x.permute(0, 2, 3, 1), self.weight.reshape(self.out_channels, self.in_channels), self.bias)
             return out.permute(0, 3, 1, 2)
@@ -116,7 +119,7 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
             maps = _depthwise_index_map(h, w, self.kernel_size[0], self.stride[0], self._fast_pad4, x.device)
             self._fast_index_maps[key] = maps
         index, mask, out_h, out_w = maps
-        if torch.is_grad_enabled():
+        if not self._fast_inference or torch.is_grad_enabled():
             weight = self.weight.reshape(c, -1)
             matrix = weight[:, index] * mask.to(weight.dtype)  # [C, O, P]; autograd carries the gather
         else:  # inference: gather once per weight version (the gather was a quarter of a batch-1 forward)
@@ -224,6 +227,14 @@ def optimize_encoder(net: EfficientNet, channels_last: bool = True, small_maps: 
     if channels_last:
         net.to(memory_format=torch.channels_last)
     return net
+
+
+def enable_inference_paths(model: nn.Module) -> nn.Module:
+    """Let the fast convs of ``model`` (already optimised) use the batch-1 inference kernels under no_grad."""
+    for module in model.modules():
+        if isinstance(module, FastConv2dStaticSamePadding):
+            module._fast_inference = True
+    return model
 
 
 def is_optimized(model: nn.Module) -> bool:
