@@ -2,36 +2,39 @@
 # The reproduction study at the scale a 2-core CPU carries in about two hours (results/README.md has the
 # figures, hardware and wall times). Every training job evaluates itself in closed loop in the held-out
 # `test` town (eval.env=test, 10 episodes from the fixed seeds 1000..1009).
-#   1. pretrain a ViNT from scratch on the three source towns (0.2 h each, 6 epochs);
-#   2. adapt / fine-tune it on target-town datasets of 0.02 and 0.06 h (whole trajectories out of a
-#      0.1 h pool whose train split holds 0.09 h), and train the same architecture from scratch on the same data;
-#   3. collect everything into results/table.csv and run the analysis notebook.
-# Larger studies: raise data.pool_hours, the data.hours lists and trainer.max_epochs; add seed=0,1,2.
+#   1. pretrain a ViNT from scratch on the three source towns (0.2 h each, 6 epochs, ~2,050 steps);
+#   2. adapt / fine-tune it on target-town data (0.02 h and 0.06 h requested; whole 60 s trajectories out of a
+#      0.1 h pool, so 0.031 h and 0.060 h used), and train the same architecture from scratch on the same data.
+#      Every method gets the same optimisation budget: 800 AdamW steps of batch 16;
+#   3. a short-budget contrast: 8 epochs (145 steps) of whole-model fine-tuning;
+#   4. collect everything into results/table.csv and run the analysis notebook.
+# The session ran step 2 as two parallel streams of one thread each; the jobs are the same.
+# Larger studies: raise data.pool_hours, the data.hours lists and trainer.max_steps; add seed=0,1,2.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 PY="$VINT_ADAPT_PY"
 STUDY="${STUDY_DIR:-outputs/study2}"
-SIZES="${SIZES:-0.02,0.06}"
-COMMON="env=target data.pool_hours=0.1 trainer.max_epochs=8 eval.episodes=10 logger.wandb=false trainer.enable_progress_bar=false"
+COMMON="env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 +trainer.check_val_every_n_epoch=10 eval.episodes=10 logger.wandb=false trainer.enable_progress_bar=false"
 
 "$PY" -m vint_adapt task=pretrain data.pool_hours=0.2 trainer.max_epochs=6 logger.wandb=false \
     trainer.enable_progress_bar=false hydra.run.dir="$STUDY/pretrain"
 B="$STUDY/pretrain/model.pt"
 
-# positions: the GPS adapter on the pretrained ViNT (whole model, or adapter only) against scratch
-"$PY" -m vint_adapt -m task=gps_adapt data.hours=$SIZES $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_adapt"
-"$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps data.hours=$SIZES $COMMON hydra.sweep.dir="$STUDY/scratch_gps"
-"$PY" -m vint_adapt -m task=gps_adapt task.freeze=[backbone] data.hours=$SIZES $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_frozen"
-# images: fine-tuning (whole model, frozen encoders) against scratch
-"$PY" -m vint_adapt -m task=image_finetune data.hours=$SIZES $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/image_finetune"
-"$PY" -m vint_adapt -m task=scratch data.hours=$SIZES $COMMON hydra.sweep.dir="$STUDY/scratch_image"
-"$PY" -m vint_adapt -m task=frozen_encoder data.hours=$SIZES $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/frozen_encoder"
-# routing commands
-"$PY" -m vint_adapt -m task=command_adapt data.hours=$SIZES $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/command_adapt"
-"$PY" -m vint_adapt -m task=scratch task.goal=routing adapter.name=command data.hours=$SIZES $COMMON hydra.sweep.dir="$STUDY/scratch_command"
+# positions: the GPS adapter on the pretrained ViNT (adapter only, or the whole model) against scratch
+"$PY" -m vint_adapt -m task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_frozen"
+"$PY" -m vint_adapt -m task=gps_adapt data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_adapt"
+"$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/scratch_gps"
+# routing commands: the command adapter on the frozen backbone
+"$PY" -m vint_adapt -m task=command_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/command_frozen"
+# images: frozen visual encoders (ViNT-FE) against scratch
+"$PY" -m vint_adapt -m task=frozen_encoder data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/frozen_encoder"
+"$PY" -m vint_adapt -m task=scratch data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/scratch_image"
+# short budget: the recipes' 8 epochs of whole-model fine-tuning
+SHORT="env=target data.pool_hours=0.1 trainer.max_epochs=8 eval.episodes=10 logger.wandb=false trainer.enable_progress_bar=false"
+"$PY" -m vint_adapt -m task=gps_adapt,image_finetune data.hours=0.02 $SHORT backbone.checkpoint="$B" hydra.sweep.dir="outputs/study2_short"
 # reference policies on the same routes
 "$PY" -m vint_adapt task=evaluate policy=oracle env=test eval.episodes=10 logger.wandb=false hydra.run.dir="$STUDY/oracle"
 "$PY" -m vint_adapt task=evaluate policy=straight env=test eval.episodes=10 logger.wandb=false hydra.run.dir="$STUDY/straight"
 
 mkdir -p results
-"$PY" -m vint_adapt.results "$STUDY" --out results/table.csv --plot --notebook
+"$PY" -m vint_adapt.results "$STUDY" outputs/study2_short --out results/table.csv --plot --notebook
