@@ -123,7 +123,7 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
             weight = self.weight.reshape(c, -1)
             matrix = weight[:, index] * mask.to(weight.dtype)  # [C, O, P]; autograd carries the gather
         else:  # inference: gather once per weight version (the gather was a quarter of a batch-1 forward)
-            version = (key, self.weight.dtype, self.weight.data_ptr(), self.weight._version)
+            version = (self.weight.dtype, self.weight.data_ptr(), self.weight._version)
             cached = self._fast_matrices.get(key)
             if cached is None or cached[0] != version:
                 cached = (version, self.weight.reshape(c, -1)[:, index] * mask.to(self.weight.dtype))
