@@ -155,3 +155,11 @@ def test_paper_table_takes_the_largest_data_size_and_averages_seeds() -> None:
     assert vint["Images hours"] == 1.0 and vint["Images n"] == 2
     assert vint["Positions success"] == pytest.approx(0.7) and vint["Routing success"] is None
     assert table["Scratch"]["Routing success"] == pytest.approx(0.1) and table["Scratch"]["Images success"] is None
+
+
+def test_paper_table_prefers_the_longest_training_at_the_largest_size() -> None:
+    rows = [{"kind": "train", "family": "ViNT", "goal": "position", "data_hours": 0.02, "train_hours": 0.03,
+             "seed": seed, "success": success, "global_steps": steps}
+            for seed, success, steps in ((0, 0.2, 150), (0, 0.6, 800), (1, 0.8, 800))]
+    vint = paper_table(rows)[0]
+    assert vint["Positions success"] == pytest.approx(0.7) and vint["Positions n"] == 2

@@ -259,8 +259,9 @@ def paper_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """The paper's adaptation table: one row per method family, columns :data:`PAPER_COLUMNS`.
 
     Each cell is the mean over the evaluated jobs of that family and goal modality **at the largest data
-    size** the family was trained with for that modality (seeds and repeated jobs are averaged), so a sweep
-    over data sizes reports its full-data point, as the paper does. ``<column> hours`` gives that size and
+    size** the family was trained with for that modality, and among those at the largest training budget
+    (``global_steps``; seeds and repeated jobs are averaged, shorter runs are not repeats), so a sweep over
+    data sizes reports its full-data point, as the paper does. ``<column> hours`` gives that size and
     ``<column> n`` the number of jobs averaged. Families without any evaluated job are left out.
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
@@ -272,6 +273,9 @@ def paper_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         sizes = [data_size(r) for r in members if data_size(r) is not None]
         largest = max(sizes) if sizes else None
         chosen = [r for r in members if largest is None or data_size(r) == largest]
+        budgets = [r["global_steps"] for r in chosen if r.get("global_steps") is not None]
+        if budgets:
+            chosen = [r for r in chosen if r.get("global_steps") in (None, max(budgets))]
         label = GOAL_LABELS[goal][0]
         entry = table.setdefault(family, {"method": family, **{c: None for c in PAPER_COLUMNS}})
         entry[f"{label} success"] = _mean(r["success"] for r in chosen)
