@@ -24,6 +24,9 @@ B="$STUDY/pretrain/model.pt"
 "$PY" -m vint_adapt -m task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_frozen"
 "$PY" -m vint_adapt -m task=gps_adapt data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_adapt"
 "$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/scratch_gps"
+# seeds 1 and 2 of the positions comparison at 0.02 h
+"$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps seed=1,2 data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/seeds_scratch_gps"
+"$PY" -m vint_adapt -m task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 seed=1,2 data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/seeds_gps_frozen"
 # routing commands: the command adapter on the frozen backbone
 "$PY" -m vint_adapt -m task=command_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/command_frozen"
 # images: frozen visual encoders (ViNT-FE) against scratch
