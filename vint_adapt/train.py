@@ -123,8 +123,9 @@ def frozen_obs_features(
     training steps never run the frozen EfficientNet. Returns ``(table [N, 1280], (train, val) row offsets)``,
     or ``(None, None)`` when the encoder trains (or LoRA wraps the model).
     """
-    frozen = not any(p.requires_grad for p in model.obs_encoder.parameters())
-    if not (frozen and cfg.data.feature_cache and not cfg.lora.enabled):
+    from vint_adapt.model.freezing import is_frozen
+
+    if not (is_frozen(model.obs_encoder) and cfg.data.feature_cache and not cfg.lora.enabled):
         return None, None
     from vint_adapt.model.feature_cache import FrameFeatureCache
 

@@ -14,8 +14,7 @@ from torch import nn
 
 def frozen_submodules(model: nn.Module) -> list[nn.Module]:
     """Submodules of ``model`` that have parameters and none of them trainable."""
-    return [module for module in model.modules()
-            if any(True for _ in module.parameters()) and not any(p.requires_grad for p in module.parameters())]
+    return [module for module in model.modules() if is_frozen(module)]
 
 
 def set_train_mode(model: nn.Module, mode: bool = True, frozen: list[nn.Module] | None = None) -> nn.Module:
