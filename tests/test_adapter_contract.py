@@ -221,3 +221,22 @@ def test_trained_parts_on_a_saved_base_round_trip(
     for key, value in want_state.items():
         if not key.endswith("num_batches_tracked"):
             assert torch.equal(got_state[key], value), key
+
+
+def test_adapter_lr_moves_the_adapter_at_its_own_rate(case: Case) -> None:
+    """optim.adapter_lr: AdamW's first step moves each weight by about its group's lr (sign of the gradient)."""
+    model = _model(case)
+    module = ViNTModule(model, lr=1e-5, adapter_lr=1e-3, weight_decay=0.0, schedule="constant").train()
+    optimizer = module.configure_optimizers()
+    assert sorted(g["lr"] for g in optimizer.param_groups) == [1e-5, 1e-3]
+    before = {n: p.detach().clone() for n, p in model.named_parameters()}
+    module._losses(case.batch)["total_loss"].backward()
+    optimizer.step()
+    steps = {n: (p.detach() - before[n]).abs().max().item() for n, p in model.named_parameters() if p.grad is not None}
+    adapter = [s for n, s in steps.items() if _is_adapter(n)]
+    rest = [s for n, s in steps.items() if not _is_adapter(n)]
+    assert adapter and rest
+    assert max(rest) <= 1.01e-5 and max(adapter) > 5e-4, (max(rest), max(adapter))
+    # without adapter_lr there is one group at lr
+    plain = ViNTModule(_model(case), lr=1e-5, schedule="constant").configure_optimizers()
+    assert [g["lr"] for g in plain.param_groups] == [1e-5]

@@ -83,6 +83,9 @@ class OptimConfig:
     schedule: str = "cosine"
     warmup_epochs: float = 4.0
     min_lr_ratio: float = 0.0
+    # peak lr of the goal adapter (goal_encoder + compress_goal_enc) when it differs from lr: a freshly
+    # initialised adapter on a pretrained model learns slowly at the backbone's fine-tuning lr; null = lr
+    adapter_lr: Optional[float] = None
     bn_calibration_batches: int = 32  # training batches that refill the trained BNs' statistics (0 = off)
 
 

@@ -30,6 +30,24 @@ def warmup_cosine(step: int, warmup_steps: int, total_steps: int, min_ratio: flo
     return min_ratio + (1.0 - min_ratio) * 0.5 * (1.0 + math.cos(math.pi * progress))
 
 
+ADAPTER_MODULES = frozenset({"goal_encoder", "compress_goal_enc"})
+
+
+def is_adapter_parameter(name: str) -> bool:
+    """Whether a parameter name (plain, LoRA- or wrapper-prefixed) belongs to the goal adapter."""
+    return not ADAPTER_MODULES.isdisjoint(name.split("."))
+
+
+def parameter_groups(model: nn.Module, lr: float, adapter_lr: float | None) -> list[dict[str, Any]]:
+    """The trainable parameters as AdamW groups: one at ``lr``, plus the goal adapter at ``adapter_lr``."""
+    trainable = [(n, p) for n, p in model.named_parameters() if p.requires_grad]
+    if adapter_lr is None or adapter_lr == lr:
+        return [{"params": [p for _, p in trainable], "lr": lr}] if trainable else []
+    adapter = [p for n, p in trainable if is_adapter_parameter(n)]
+    rest = [p for n, p in trainable if not is_adapter_parameter(n)]
+    return [g for g in ({"params": rest, "lr": lr}, {"params": adapter, "lr": adapter_lr}) if g["params"]]
+
+
 class NonFiniteLossError(FloatingPointError):
     """Training produced a NaN/inf loss; the run stops and the last good checkpoint is kept."""
 
@@ -50,6 +68,7 @@ class ViNTModule(pl.LightningModule):
         seed: int = 0,
         frame_features: torch.Tensor | None = None,
         bn_calibration_batches: int = 32,
+        adapter_lr: float | None = None,
     ) -> None:
         super().__init__()
         self.model = model
@@ -59,6 +78,7 @@ class ViNTModule(pl.LightningModule):
         self.learn_angle = learn_angle
         self.lr, self.weight_decay = lr, weight_decay
         self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
+        self.adapter_lr = adapter_lr
         self.alpha = alpha
         self.seed = seed
         self.bn_calibration_batches = int(bn_calibration_batches)
@@ -165,11 +185,15 @@ class ViNTModule(pl.LightningModule):
 
     # -- optimisation --------------------------------------------------------------------------------
     def configure_optimizers(self) -> Any:
-        """AdamW over the trainable parameters only (frozen ones get no optimizer state)."""
-        params = [p for p in self.model.parameters() if p.requires_grad]
-        if not params:
+        """AdamW over the trainable parameters only (frozen ones get no optimizer state).
+
+        With ``adapter_lr`` the goal adapter's parameters form a second group with that peak lr; the
+        schedule scales both groups alike.
+        """
+        groups = parameter_groups(self.model, self.lr, self.adapter_lr)
+        if not groups:
             raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
-        optimizer = torch.optim.AdamW(params, lr=self.lr, weight_decay=self.weight_decay)
+        optimizer = torch.optim.AdamW(groups, lr=self.lr, weight_decay=self.weight_decay)
         if self.schedule == "constant":
             return optimizer
         total = max(1, int(self.trainer.estimated_stepping_batches))
