@@ -254,18 +254,20 @@ def bench_inference(device, repeats, results, log):
     goal_img = torch.randint(0, 256, (H, W, 3), dtype=torch.uint8)
     obs1 = torch.randn(1, 18, H, W, device=device)
     goal1 = torch.randn(1, 3, H, W, device=device)
-    policy_image = ViNTPolicy(model)
+    policy_image = ViNTPolicy(model)  # traced (the default)
+    policy_image_eager = ViNTPolicy(model, trace=False)
     policy_plain_cache = ViNTPolicy(model, optimize=False)
     gps_model = copy.deepcopy(model)
     gps_model.set_goal_encoder(gps_encoder())
     gps_model.eval()
     policy_gps = ViNTPolicy(gps_model)
+    policy_gps_eager = ViNTPolicy(gps_model, trace=False)
     policy_gps_bf16 = ViNTPolicy(gps_model, decoder_dtype=torch.bfloat16)
     gps_goal = torch.tensor([[1.0, 0.5]], device=device)
-    for p in (policy_image, policy_plain_cache):
+    for p in (policy_image, policy_image_eager, policy_plain_cache):
         p.step(frame, goal_img)
-    policy_gps.step(frame, gps_goal)
-    policy_gps_bf16.step(frame, gps_goal)
+    for p in (policy_gps, policy_gps_eager, policy_gps_bf16):
+        p.step(frame, gps_goal)
 
     def full():
         with torch.no_grad():
@@ -276,10 +278,12 @@ def bench_inference(device, repeats, results, log):
         {
             "plain_full_forward": full,
             "rolling_cache_plain_model": lambda: policy_plain_cache.step(frame, goal_img),
-            "rolling_cache_optimized_image_goal": lambda: policy_image.step(frame, goal_img),
-            "rolling_cache_optimized_gps_goal": lambda: policy_gps.step(frame, gps_goal),
-            "rolling_cache_optimized_gps_goal_bf16_decoder": lambda: policy_gps_bf16.step(frame, gps_goal),
-            "image_goal_encoder_alone_optimized": lambda: _goal_encoder_alone(policy_image, device),
+            "rolling_cache_eager_optimized_image_goal": lambda: policy_image_eager.step(frame, goal_img),
+            "rolling_cache_traced_image_goal": lambda: policy_image.step(frame, goal_img),
+            "rolling_cache_eager_optimized_gps_goal": lambda: policy_gps_eager.step(frame, gps_goal),
+            "rolling_cache_traced_gps_goal": lambda: policy_gps.step(frame, gps_goal),
+            "rolling_cache_traced_gps_goal_bf16_decoder": lambda: policy_gps_bf16.step(frame, gps_goal),
+            "image_goal_encoder_alone_eager_optimized": lambda: _goal_encoder_alone(policy_image_eager, device),
         },
         repeats * 4, device=device,
     )

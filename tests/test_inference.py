@@ -39,10 +39,11 @@ def to_chw(frames: np.ndarray) -> torch.Tensor:
     return normalize_frames(torch.from_numpy(frames).permute(0, 3, 1, 2))  # [k, 3, H, W]
 
 
-@pytest.mark.parametrize("optimize", [True, False])
-def test_policy_equals_full_forward_over_steps_image_goal(optimize: bool) -> None:
+@pytest.mark.parametrize("optimize,trace", [(True, True), (True, False), (False, False)],
+                         ids=["traced", "eager_optimized", "plain"])
+def test_policy_equals_full_forward_over_steps_image_goal(optimize: bool, trace: bool) -> None:
     model = small_vint(context=2)
-    policy = ViNTPolicy(model, optimize=optimize)
+    policy = ViNTPolicy(model, optimize=optimize, trace=trace)
     stream = frame_stream(4)
     goal = frame_stream(1, seed=9)[0]
     frames = to_chw(stream)
@@ -74,6 +75,12 @@ def test_policy_gps_batch_of_envs() -> None:
         d_ref, a_ref = model(torch.cat([stream[0], stream[1]], dim=1), goal)
     torch.testing.assert_close(actions, a_ref, rtol=0, atol=1e-5)
     torch.testing.assert_close(dist, d_ref, rtol=0, atol=1e-5)
+    # a new batch size after a reset gets its own traced graph, not the batch-2 one
+    policy.reset()
+    policy.step(stream[0][:1], goal[:1])
+    dist, actions = policy.step(stream[1][:1], goal[:1])
+    torch.testing.assert_close(actions, a_ref[:1], rtol=0, atol=1e-5)
+    assert len(policy._encode_frame._graphs) == 2
 
 
 def test_bf16_decoder_stays_close_to_fp32() -> None:

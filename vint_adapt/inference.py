@@ -67,11 +67,17 @@ def fold_batchnorm(model: nn.Module) -> nn.Module:
     return model
 
 
-def inference_copy(model: nn.Module, fold_bn: bool = True, channels_last: bool = True) -> nn.Module:
-    """An eval-mode, no-grad copy of ``model`` with the fast forward (and BN folded if ``fold_bn``)."""
+def inference_copy(model: nn.Module, fold_bn: bool = True, channels_last: bool = True, traceable: bool = False) -> nn.Module:
+    """An eval-mode, no-grad copy of ``model`` with the fast forward (and BN folded if ``fold_bn``).
+
+    ``traceable=True`` keeps plain ``F.conv2d`` / ``F.silu`` ops only (no custom kernels): the form that
+    TorchScript freezing optimises best (measured in ``benchmarks/bench_model.py``).
+    """
     fast = copy.deepcopy(model).eval()
     fast.requires_grad_(False)
-    enable_inference_paths(optimize_for_speed(fast, channels_last=channels_last))
+    optimize_for_speed(fast, channels_last=channels_last, small_maps=not traceable)
+    if not traceable:
+        enable_inference_paths(fast)
     if fold_bn:
         fold_batchnorm(fast)
     return fast
@@ -96,6 +102,65 @@ def _as_normalized_frames(frame: Any) -> torch.Tensor:
     return frame.float()
 
 
+class _FrameEncoder(nn.Module):
+    """One normalised frame ``[B, 3, H, W]`` -> its observation token ``[B, D]``."""
+
+    def __init__(self, model: nn.Module) -> None:
+        super().__init__()
+        self.obs_encoder, self.compress_obs_enc = model.obs_encoder, model.compress_obs_enc
+
+    def forward(self, frame: torch.Tensor) -> torch.Tensor:
+        from vint_adapt.model.efficientnet import pooled_features
+
+        return self.compress_obs_enc(pooled_features(self.obs_encoder, frame))
+
+
+class _GoalEncoder(nn.Module):
+    """(current frame, goal) -> the goal token ``[B, D]`` or ``[B, 1, D]``."""
+
+    def __init__(self, model: nn.Module) -> None:
+        super().__init__()
+        self.goal_encoder, self.compress_goal_enc = model.goal_encoder, model.compress_goal_enc
+
+    def forward(self, current: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        return self.compress_goal_enc(self.goal_encoder(current, goal))
+
+
+class _Decoder(nn.Module):
+    """Tokens ``[B, P+2, D]`` -> (dist, actions): ``ViNT.decode``."""
+
+    def __init__(self, model: nn.Module) -> None:
+        super().__init__()
+        self.model = model
+
+    def forward(self, tokens: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.model.decode(tokens)
+
+
+class _TracedPerSignature:
+    """Run ``module`` as a frozen TorchScript graph, traced once per input signature (shape, dtype, device).
+
+    At batch 1 the eager encoder and decoder spend most of their time in Python and per-op dispatch; a
+    frozen graph removes that and lets oneDNN keep its prepacked conv weights. Same ops, same results.
+    """
+
+    def __init__(self, module: nn.Module) -> None:
+        self.module = module.eval()
+        self._graphs: dict[tuple, torch.jit.ScriptModule] = {}
+
+    def __call__(self, *inputs: torch.Tensor):
+        key = tuple((tuple(t.shape), t.dtype, t.device) for t in inputs)
+        graph = self._graphs.get(key)
+        if graph is None:
+            import warnings
+
+            with torch.no_grad(), warnings.catch_warnings():
+                warnings.simplefilter("ignore", torch.jit.TracerWarning)
+                graph = torch.jit.freeze(torch.jit.trace(self.module, inputs, check_trace=False))
+            self._graphs[key] = graph
+        return graph(*inputs)
+
+
 class ViNTPolicy:
     """Step a ViNT over a stream of frames, encoding each frame once.
 
@@ -107,8 +172,10 @@ class ViNTPolicy:
     """
 
     def __init__(self, model: nn.Module, optimize: bool = True, fold_bn: bool = True, channels_last: bool = True,
-                 decoder_dtype: torch.dtype = torch.float32) -> None:
-        self.model = inference_copy(model, fold_bn=fold_bn, channels_last=channels_last) if optimize else model.eval()
+                 decoder_dtype: torch.dtype = torch.float32, trace: bool = True) -> None:
+        trace = trace and optimize
+        self.model = (inference_copy(model, fold_bn=fold_bn, channels_last=channels_last, traceable=trace)
+                      if optimize else model.eval())
         # the Transformer and heads read ~60 MB of weights for 7 tokens: at batch 1 they are bound by memory
         # bandwidth, so bf16 weights halve their time (opt-in: outputs move by ~1e-3, no longer exact)
         self.decoder_dtype = decoder_dtype
@@ -120,6 +187,14 @@ class ViNTPolicy:
         self.context = int(self.model.context_size) + 1
         self._tokens: torch.Tensor | None = None  # [B, P+1, D], oldest first
         self._image_goal = hasattr(self.model.goal_encoder, "late_fusion")
+        self._encode_frame = _FrameEncoder(self.model)
+        self._encode_goal = _GoalEncoder(self.model)
+        self._decode = _Decoder(self.model)
+        if trace:  # the adapters' goals may not be tensors: only the image goal encoder is traced
+            self._encode_frame = _TracedPerSignature(self._encode_frame)
+            self._decode = _TracedPerSignature(self._decode)
+            if self._image_goal:
+                self._encode_goal = _TracedPerSignature(self._encode_goal)
 
     def reset(self) -> None:
         self._tokens = None
@@ -131,9 +206,7 @@ class ViNTPolicy:
     @torch.no_grad()
     def encode_frame(self, frame: torch.Tensor) -> torch.Tensor:
         """Observation token ``[B, D]`` of one normalised frame ``[B, 3, H, W]``."""
-        from vint_adapt.model.efficientnet import pooled_features
-
-        return self.model.compress_obs_enc(pooled_features(self.model.obs_encoder, frame))
+        return self._encode_frame(frame)
 
     @torch.no_grad()
     def step(self, frame: Any, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
@@ -147,11 +220,11 @@ class ViNTPolicy:
             goal = _as_normalized_frames(goal)
         if isinstance(goal, torch.Tensor):
             goal = goal.to(self.device)
-        goal_token = self.model.compress_goal_enc(self.model.goal_encoder(current, goal))
+        goal_token = self._encode_goal(current, goal)
         if goal_token.dim() == 2:
             goal_token = goal_token.unsqueeze(1)
         tokens = torch.cat([self._tokens, goal_token], dim=1).to(self.decoder_dtype)
-        dist, actions = self.model.decode(tokens)
+        dist, actions = self._decode(tokens)
         return dist.float(), actions.float()
 
 

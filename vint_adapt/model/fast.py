@@ -129,10 +129,25 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
                 cached = (version, self.weight.reshape(c, -1)[:, index] * mask.to(self.weight.dtype))
                 self._fast_matrices[key] = cached
             matrix = cached[1]
-        y = _SmallMapDepthwise.apply(x, matrix, out_h, out_w)
+        if torch.is_grad_enabled():
+            y = _SmallMapDepthwise.apply(x, matrix, out_h, out_w)
+        else:  # the same maths without the autograd Function, so TorchScript can trace it
+            y = _small_map_forward(x, matrix, out_h, out_w)
         if self.bias is not None:
             y = y + self.bias.view(1, c, 1, 1)
         return y
+
+
+def _small_map_forward(x: torch.Tensor, matrix: torch.Tensor, out_h: int, out_w: int) -> torch.Tensor:
+    """y[n, c, o] = sum_p M[c, o, p] x[n, c, p] as one batched matmul over channels, in x's memory format."""
+    n, c, h, w = x.shape
+    channels_last = x.is_contiguous(memory_format=torch.channels_last) and not x.is_contiguous()
+    compute = torch.promote_types(x.dtype, matrix.dtype)
+    cols = x.reshape(n, c, h * w).permute(1, 2, 0).to(compute).contiguous()  # [C, P, N]
+    y = torch.bmm(matrix.to(compute), cols)  # [C, O, N]
+    if channels_last:
+        return y.permute(2, 1, 0).contiguous().view(n, out_h, out_w, c).permute(0, 3, 1, 2)
+    return y.permute(2, 0, 1).contiguous().view(n, c, out_h, out_w)
 
 
 class _SmallMapDepthwise(torch.autograd.Function):
@@ -141,17 +156,11 @@ class _SmallMapDepthwise(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x: torch.Tensor, matrix: torch.Tensor, out_h: int, out_w: int) -> torch.Tensor:  # type: ignore[override]
         n, c, h, w = x.shape
-        channels_last = x.is_contiguous(memory_format=torch.channels_last) and not x.is_contiguous()
         compute = torch.promote_types(x.dtype, matrix.dtype)
-        cols = x.reshape(n, c, h * w).permute(1, 2, 0).to(compute).contiguous()  # [C, P, N]
-        matrix = matrix.to(compute)
-        ctx.save_for_backward(cols, matrix)
+        ctx.save_for_backward(x.reshape(n, c, h * w).permute(1, 2, 0).to(compute).contiguous(), matrix.to(compute))
         ctx.shape = (n, c, h, w)
         ctx.x_dtype = x.dtype
-        y = torch.bmm(matrix, cols)  # [C, O, N]
-        if channels_last:
-            return y.permute(2, 1, 0).contiguous().view(n, out_h, out_w, c).permute(0, 3, 1, 2)
-        return y.permute(2, 0, 1).contiguous().view(n, c, out_h, out_w)
+        return _small_map_forward(x, matrix, out_h, out_w)
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor):  # type: ignore[override]
