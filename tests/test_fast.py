@@ -137,3 +137,44 @@ def test_bf16_autocast_runs_close() -> None:
         with torch.autocast("cpu", dtype=torch.bfloat16):
             _, a1 = fast(obs, goal)
     assert (a1.float() - a0).abs().max() < 0.1  # bf16 is an opt-in approximation, not float-exact
+
+
+def test_bf16_autocast_keeps_depthwise_convs_fp32_and_trains() -> None:
+    from vint_adapt.model.fast import FastConv2dStaticSamePadding
+
+    fast = optimize_for_speed(small_vint()).train()
+    dtypes: dict[str, set] = {"depthwise": set(), "pointwise": set()}
+
+    def record(module, args, out):
+        dtypes["depthwise" if module.groups > 1 else "pointwise"].add(out.dtype)
+
+    for module in fast.obs_encoder.modules():
+        if isinstance(module, FastConv2dStaticSamePadding) and (module.groups > 1 or module.kernel_size == (1, 1)):
+            module.register_forward_hook(record)
+    obs, goal = inputs()
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        dist, actions = fast(obs, goal)
+    (dist.float().square().mean() + actions.float().square().mean()).backward()
+    assert dtypes["depthwise"] == {torch.float32}
+    assert dtypes["pointwise"] == {torch.bfloat16}  # the 1x1 convs do run in bf16
+    grads = [p.grad for n, p in fast.obs_encoder.named_parameters() if not n.startswith("_fc.")]  # _fc: unused head
+    assert all(g is not None and g.dtype == torch.float32 and torch.isfinite(g).all() for g in grads)
+
+
+def test_fused_adamw_matches_the_per_parameter_update() -> None:
+    from vint_adapt.training.module import make_adamw
+
+    a, b = small_vint(), small_vint()
+    obs, goal = inputs()
+    for model in (a, b):
+        torch.manual_seed(2)  # the same dropout masks
+        dist, actions = model(obs, goal)
+        (dist.square().mean() + actions.square().mean()).backward()
+    fused = make_adamw([{"params": list(a.parameters()), "lr": 1e-3}], lr=1e-3, weight_decay=0.01)
+    loop = torch.optim.AdamW(b.parameters(), lr=1e-3, weight_decay=0.01, foreach=False)
+    assert fused.defaults["fused"] is True
+    for _ in range(3):
+        fused.step()
+        loop.step()
+    for (name, pa), pb in zip(a.named_parameters(), b.parameters()):
+        torch.testing.assert_close(pa, pb, rtol=0, atol=1e-6, msg=name)

@@ -21,6 +21,8 @@ What it changes (each measured on the 2-core CPU, see ``benchmarks/bench_model.p
   weight version; at batch 1 both were per-call overhead. Training, validation and the feature cache keep
   the training kernels, so cached features equal the image path's bit for bit.
 * drop-connect multiplies once (``x * (mask / keep)``) instead of dividing then multiplying; same RNG draw.
+* Under CPU bf16 autocast the depthwise convs stay in fp32 (oneDNN's bf16 depthwise backward is slow; the
+  pointwise convs, most of the FLOPs, take the bf16 matrix units).
 * Optional channels_last memory format (faster depthwise / BN kernels on CPU, and on GPU with tensor cores).
 * Optional ``torch.compile`` of the encoders (opt-in; see the benchmark for compile time and gain).
 
@@ -96,6 +98,11 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
             out = F.linear(x.permute(0, 2, 3, 1), self.weight.reshape(self.out_channels, self.in_channels), self.bias)
             return out.permute(0, 3, 1, 2)
         depthwise = self.groups > 1 and self.groups == self.in_channels == self.out_channels
+        if depthwise and x.device.type == "cpu" and torch.is_autocast_enabled("cpu"):
+            # oneDNN's bf16 depthwise backward is 2-4x slower than fp32 on CPU: keep these convs in fp32
+            # (they are memory-bound, bf16 buys nothing) and let autocast take the pointwise convs
+            with torch.autocast("cpu", enabled=False):
+                return self.forward(x.float())
         if (
             depthwise
             and self._fast_small_maps

@@ -48,6 +48,17 @@ def parameter_groups(model: nn.Module, lr: float, adapter_lr: float | None) -> l
     return [g for g in ({"params": rest, "lr": lr}, {"params": adapter, "lr": adapter_lr}) if g["params"]]
 
 
+def make_adamw(groups: list[dict[str, Any]], lr: float, weight_decay: float) -> torch.optim.AdamW:
+    """AdamW with the fused kernel where every parameter allows it (CPU or CUDA floats).
+
+    Same update within float rounding as the default per-parameter loop, which on CPU spends ~0.1-0.3 s a
+    step on the 31M ViNT in ~500 small kernels (measured: 139 -> 65 ms at 1 thread).
+    """
+    params = [p for g in groups for p in g["params"]]
+    fused = all(p.device.type in ("cpu", "cuda") and p.is_floating_point() for p in params)
+    return torch.optim.AdamW(groups, lr=lr, weight_decay=weight_decay, fused=fused or None)
+
+
 class NonFiniteLossError(FloatingPointError):
     """Training produced a NaN/inf loss; the run stops and the last good checkpoint is kept."""
 
@@ -193,7 +204,7 @@ class ViNTModule(pl.LightningModule):
         groups = parameter_groups(self.model, self.lr, self.adapter_lr)
         if not groups:
             raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
-        optimizer = torch.optim.AdamW(groups, lr=self.lr, weight_decay=self.weight_decay)
+        optimizer = make_adamw(groups, lr=self.lr, weight_decay=self.weight_decay)
         if self.schedule == "constant":
             return optimizer
         total = max(1, int(self.trainer.estimated_stepping_batches))
