@@ -8,7 +8,8 @@ Run (from the repository root; a few minutes on 2 CPU cores)::
 
 Not a test: prints a table and writes JSON. Every figure is the median of several interleaved repeats
 (baseline and optimized alternate, so load changes on a shared machine hit both alike); min/max are kept in
-the JSON. Regimes (batch 16 unless noted, one training step = forward + backward + AdamW step):
+the JSON. Regimes (batch 16 unless noted, one training step = forward + backward + AdamW step; plain rows use the
+official per-parameter AdamW, optimized rows the fused AdamW vint_adapt trains with):
 
 * full fine-tune (image goal): plain eager vs ``optimize_for_speed`` (fp32; plus a bf16-autocast row);
 * frozen encoder (ViNT-FE, both visual encoders frozen): plain vs optimized + per-frame feature cache for
@@ -40,6 +41,7 @@ from vint_adapt.inference import ViNTPolicy, inference_copy  # noqa: E402
 from vint_adapt.model.fast import optimize_for_speed  # noqa: E402
 from vint_adapt.model.feature_cache import forward_from_features  # noqa: E402
 from vint_adapt.model.freezing import freeze_obs_encoder, set_train_mode  # noqa: E402
+from vint_adapt.training.module import make_adamw  # noqa: E402
 
 BATCH = 16
 H, W = 64, 85
@@ -72,9 +74,14 @@ def loss_of(dist: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
     return dist.float().square().mean() + actions.float().square().mean()
 
 
-def make_step(model, batch_fn, forward, device, autocast_dtype=None):
+def make_step(model, batch_fn, forward, device, autocast_dtype=None, optimized=True):
+    """One training step (forward, backward, AdamW). ``optimized=False``: the official loop's per-parameter
+    AdamW; otherwise the fused AdamW that vint_adapt trains with."""
     params = [p for p in model.parameters() if p.requires_grad]
-    opt = torch.optim.AdamW(params, lr=1e-4, weight_decay=0.01)
+    if optimized:
+        opt = make_adamw([{"params": params, "lr": 1e-4}], lr=1e-4, weight_decay=0.01)
+    else:
+        opt = torch.optim.AdamW(params, lr=1e-4, weight_decay=0.01)
     set_train_mode(model, True)  # frozen parts in eval mode, as in training
     batch = batch_fn()
 
@@ -144,7 +151,7 @@ def bench_training(device, repeats, results, log):
     fast_bf16 = optimize_for_speed(copy.deepcopy(base_model))
     bf16_ok = device.type == "cuda" or torch.backends.mkldnn.is_available()
     fns = {
-        "plain": make_step(plain, image_batch(device), fwd_images, device),
+        "plain": make_step(plain, image_batch(device), fwd_images, device, optimized=False),
         "optimized": make_step(fast, image_batch(device), fwd_images, device),
     }
     if bf16_ok:
@@ -162,7 +169,7 @@ def bench_training(device, repeats, results, log):
     log("training: frozen encoder ...")
     rows["frozen_encoder"] = interleaved_medians(
         {
-            "plain": make_step(plain, image_batch(device), fwd_images, device),
+            "plain": make_step(plain, image_batch(device), fwd_images, device, optimized=False),
             "optimized_feature_cache": make_step(fast, image_batch(device), fwd_image_goal_cached, device),
         },
         repeats, device=device,
@@ -181,7 +188,7 @@ def bench_training(device, repeats, results, log):
     log("training: GPS adapter, frozen backbone ...")
     rows["gps_adapter_frozen_backbone"] = interleaved_medians(
         {
-            "plain": make_step(plain, image_batch(device), fwd_gps_images, device),
+            "plain": make_step(plain, image_batch(device), fwd_gps_images, device, optimized=False),
             "optimized_feature_cache": make_step(cached, image_batch(device), fwd_gps_cached, device),
         },
         max(repeats, 5), device=device,
@@ -206,7 +213,7 @@ def bench_training(device, repeats, results, log):
         log("training: LoRA ...")
         rows["lora"] = interleaved_medians(
             {
-                "plain": make_step(lora_plain, image_batch(device), fwd_images, device),
+                "plain": make_step(lora_plain, image_batch(device), fwd_images, device, optimized=False),
                 "optimized": make_step(lora_fast, image_batch(device), fwd_images, device),
             },
             repeats, device=device,

@@ -145,43 +145,52 @@ class FastConv2dStaticSamePadding(Conv2dStaticSamePadding):
         return y
 
 
+def _is_channels_last(x: torch.Tensor) -> bool:
+    return x.is_contiguous(memory_format=torch.channels_last) and not x.is_contiguous()
+
+
+def _to_columns(x: torch.Tensor, dtype: torch.dtype) -> torch.Tensor:
+    """[N, C, H, W] (either memory format) -> contiguous [C, H*W, N], in one copy."""
+    n, c, h, w = x.shape
+    return x.permute(1, 2, 3, 0).reshape(c, h * w, n).to(dtype).contiguous()
+
+
+def _from_columns(y: torch.Tensor, n: int, height: int, width: int, channels_last: bool) -> torch.Tensor:
+    """[C, H*W, N] -> [N, C, H, W] stored channels-last or contiguous, in one copy."""
+    c = y.shape[0]
+    if channels_last:
+        return y.permute(2, 1, 0).contiguous().view(n, height, width, c).permute(0, 3, 1, 2)
+    return y.permute(2, 0, 1).contiguous().view(n, c, height, width)
+
+
 def _small_map_forward(x: torch.Tensor, matrix: torch.Tensor, out_h: int, out_w: int) -> torch.Tensor:
     """y[n, c, o] = sum_p M[c, o, p] x[n, c, p] as one batched matmul over channels, in x's memory format."""
-    n, c, h, w = x.shape
-    channels_last = x.is_contiguous(memory_format=torch.channels_last) and not x.is_contiguous()
     compute = torch.promote_types(x.dtype, matrix.dtype)
-    cols = x.reshape(n, c, h * w).permute(1, 2, 0).to(compute).contiguous()  # [C, P, N]
-    y = torch.bmm(matrix.to(compute), cols)  # [C, O, N]
-    if channels_last:
-        return y.permute(2, 1, 0).contiguous().view(n, out_h, out_w, c).permute(0, 3, 1, 2)
-    return y.permute(2, 0, 1).contiguous().view(n, c, out_h, out_w)
+    y = torch.bmm(matrix.to(compute), _to_columns(x, compute))  # [C, O, N]
+    return _from_columns(y, x.shape[0], out_h, out_w, _is_channels_last(x))
 
 
 class _SmallMapDepthwise(torch.autograd.Function):
-    """y[n, c, o] = sum_p M[c, o, p] x[n, c, p] as one batched matmul over channels (contiguous operands)."""
+    """:func:`_small_map_forward` with a hand-written backward (two batched matmuls)."""
 
     @staticmethod
     def forward(ctx, x: torch.Tensor, matrix: torch.Tensor, out_h: int, out_w: int) -> torch.Tensor:  # type: ignore[override]
-        n, c, h, w = x.shape
         compute = torch.promote_types(x.dtype, matrix.dtype)
-        ctx.save_for_backward(x.reshape(n, c, h * w).permute(1, 2, 0).to(compute).contiguous(), matrix.to(compute))
-        ctx.shape = (n, c, h, w)
+        cols, matrix = _to_columns(x, compute), matrix.to(compute)  # [C, P, N]
+        ctx.save_for_backward(cols, matrix)
+        ctx.shape = tuple(x.shape)
         ctx.x_dtype = x.dtype
-        return _small_map_forward(x, matrix, out_h, out_w)
+        return _from_columns(torch.bmm(matrix, cols), x.shape[0], out_h, out_w, _is_channels_last(x))
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor):  # type: ignore[override]
         cols, matrix = ctx.saved_tensors
         n, c, h, w = ctx.shape
-        g = grad.reshape(n, c, -1).permute(1, 2, 0).to(cols.dtype).contiguous()  # [C, O, N]
+        g = _to_columns(grad, cols.dtype)  # [C, O, N]
         grad_x = grad_m = None
         if ctx.needs_input_grad[0]:
             gx = torch.bmm(matrix.transpose(1, 2), g)  # [C, P, N]
-            if grad.is_contiguous(memory_format=torch.channels_last) and not grad.is_contiguous():
-                grad_x = gx.permute(2, 1, 0).contiguous().view(n, h, w, c).permute(0, 3, 1, 2)
-            else:
-                grad_x = gx.permute(2, 0, 1).contiguous().view(n, c, h, w)
-            grad_x = grad_x.to(ctx.x_dtype)
+            grad_x = _from_columns(gx, n, h, w, _is_channels_last(grad)).to(ctx.x_dtype)
         if ctx.needs_input_grad[1]:
             grad_m = torch.bmm(g, cols.transpose(1, 2))  # [C, O, P]
         return grad_x, grad_m, None, None
