@@ -163,3 +163,22 @@ def test_paper_table_prefers_the_longest_training_at_the_largest_size() -> None:
             for seed, success, steps in ((0, 0.2, 150), (0, 0.6, 800), (1, 0.8, 800))]
     vint = paper_table(rows)[0]
     assert vint["Positions success"] == pytest.approx(0.7) and vint["Positions n"] == 2
+
+
+def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:
+    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
+    trained = json.loads((job / "summary.json").read_text())
+    again = tmp_path / "eval_again"
+    run_cli("task=evaluate", f"checkpoint={job}", "env=test", "eval.episodes=2", "eval.max_steps=10", "eval.route_length=40",
+            "eval.pictures=false", "logger.wandb=false", f"paths.cache_dir={workspace / '.cache'}",
+            f"hydra.run.dir={again}", cwd=workspace)
+    rows = collect_rows([sweep, again])
+    assert len(rows) == 4  # still one row per trained model
+    row = next(r for r in rows if r["model"] and Path(r["model"]).parent == job.resolve())
+    assert row["job_dir"] == str(again) and row["episodes"] == 2 and row["kind"] == "train"
+    assert row["task"] == trained["task"] and row["global_steps"] == trained["global_steps"]
+    assert row["data_hours"] in HOURS and row["train_hours"] == pytest.approx(trained["train_hours"])
+    evaluation = json.loads((again / "summary.json").read_text())["evaluation"]
+    assert row["success"] == pytest.approx(evaluation["success"])
+    # the other three keep their own 1-episode evaluations
+    assert sorted(r["episodes"] for r in rows) == [1, 1, 1, 2]

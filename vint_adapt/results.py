@@ -8,7 +8,11 @@ folders (``.cache``, ``.submitit``) are not searched and a job folder's own sub-
 either. A job folder without a readable ``summary.json`` (crashed, killed or still running) is skipped with
 a :class:`JobSkippedWarning` naming it; ``task=collect`` jobs are skipped silently (no metrics).
 
-One row per job (:data:`COLUMNS`): what was trained (task, goal, adapter, init, frozen parts, LoRA), on how
+A ``task=evaluate`` job of a trained checkpoint counts as that training job evaluated again: its row
+carries the training job's metadata, and per model and town only the evaluation with the most episodes is
+kept (so a 50-episode re-evaluation replaces the 10 episodes a run did at its end).
+
+One row per evaluated model (:data:`COLUMNS`): what was trained (task, goal, adapter, init, frozen parts, LoRA), on how
 much data (``data_hours`` = the requested ``data.hours`` from the job's ``resolved_config.yaml``, empty
 meaning "all"; ``train_hours`` = what the subset actually held, whole trajectories), the closed-loop
 evaluation (empty cells when the job ran without ``task.evaluate_after``), time and parameter counts.
@@ -36,7 +40,7 @@ DEFAULT_CSV = Path("results") / "table.csv"
 PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
-    "job_dir", "method", "family", "kind", "task", "goal", "adapter", "init", "freeze", "lora",
+    "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "freeze", "lora",
     "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
     "eval_town", "episodes", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
     "arrival_rate", "progress", "val_total_loss", "train_seconds", "global_steps", "trainable_params",
@@ -168,6 +172,11 @@ def job_row(job: Path) -> dict[str, Any] | None:
         family = method_family(init, freeze, lora, task)
         method = method_label(family, goal, adapter)
     else:  # task=evaluate: a sanity policy or a trained checkpoint
+        trained = _training_row_of(evaluation.get("checkpoint"))
+        if trained is not None:  # a re-evaluation: the training job's row with these evaluation figures
+            trained.update(job_dir=str(job), eval_town=evaluation.get("town"), episodes=evaluation.get("episodes"),
+                           **{key: evaluation.get(key) for key in EVAL_METRICS})
+            return trained
         task, goal, adapter, freeze, lora, init = evaluation.get("task"), evaluation.get("goal"), None, [], False, None
         policy = evaluation.get("policy") or _get(cfg, "policy")
         family = str(policy).capitalize() if policy in ("oracle", "straight") else f"Checkpoint ({task})"
@@ -180,7 +189,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "pool_hours": _get(cfg, "data.pool_hours"),
     } if kind == "train" else {}
     row: dict[str, Any] = {
-        "job_dir": str(job), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
+        "job_dir": str(job), "model": summary.get("model_path") or evaluation.get("checkpoint"), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
         "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
@@ -193,10 +202,49 @@ def job_row(job: Path) -> dict[str, Any] | None:
     return {key: row.get(key) for key in COLUMNS}
 
 
+def _training_row_of(checkpoint: Any) -> dict[str, Any] | None:
+    """The row of the training job that wrote ``checkpoint`` (its run folder or its ``model.pt``), if found."""
+    if not checkpoint:
+        return None
+    path = Path(str(checkpoint))
+    run_dir = path if path.is_dir() else path.parent
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(summary, dict) or "global_steps" not in summary:
+        return None
+    return job_row(run_dir)
+
+
 def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
-    """One row per job found under ``roots`` (see the module docstring)."""
-    rows = [job_row(job) for job in find_job_dirs(roots)]
-    return [row for row in rows if row is not None]
+    """One row per evaluated model and town found under ``roots`` (see the module docstring).
+
+    A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
+    training job's row; when the same model was evaluated in the same town more than once, the evaluation
+    with the most episodes is kept.
+    """
+    rows = [row for row in (job_row(job) for job in find_job_dirs(roots)) if row is not None]
+    best: dict[tuple, dict[str, Any]] = {}
+    order: list[tuple] = []
+    for index, row in enumerate(rows):
+        key = (_model_key(row["model"]), row["eval_town"]) if row["model"] and row["kind"] == "train" else ("row", index)
+        if key not in best:
+            order.append(key)
+            best[key] = row
+        elif (row["episodes"] or 0) > (best[key]["episodes"] or 0):
+            best[key] = row
+    kept = [best[key] for key in order]
+    evaluated = {_model_key(r["model"]) for r in kept if r["model"] and r["eval_town"] is not None}
+    # a training job that did not evaluate itself is represented by its evaluations, when there are any
+    return [r for r in kept if r["eval_town"] is not None or not r["model"] or _model_key(r["model"]) not in evaluated]
+
+
+def _model_key(model: str) -> str:
+    try:
+        return str(Path(model).resolve())
+    except OSError:
+        return str(model)
 
 
 # ------------------------------------------------------------------------------------------------ CSV
