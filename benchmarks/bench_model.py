@@ -41,6 +41,7 @@ from vint_adapt.inference import ViNTPolicy, inference_copy  # noqa: E402
 from vint_adapt.model.fast import optimize_for_speed  # noqa: E402
 from vint_adapt.model.feature_cache import forward_from_features  # noqa: E402
 from vint_adapt.model.freezing import freeze_obs_encoder, set_train_mode  # noqa: E402
+from vint_adapt.runtime import keep_freed_memory  # noqa: E402
 from vint_adapt.training.module import make_adamw  # noqa: E402
 
 BATCH = 16
@@ -157,7 +158,7 @@ def bench_training(device, repeats, results, log):
     if bf16_ok:
         fns["optimized_bf16_autocast"] = make_step(fast_bf16, image_batch(device), fwd_images, device, torch.bfloat16)
     log("training: full fine-tune ...")
-    r = interleaved_medians(fns, repeats, device=device)
+    r = interleaved_medians(fns, repeats, device=device, settle=1)
     rows["full_finetune"] = r
     del plain, fast, fast_bf16
 
@@ -172,7 +173,7 @@ def bench_training(device, repeats, results, log):
             "plain": make_step(plain, image_batch(device), fwd_images, device, optimized=False),
             "optimized_feature_cache": make_step(fast, image_batch(device), fwd_image_goal_cached, device),
         },
-        repeats, device=device,
+        repeats, device=device, settle=1,
     )
     del plain, fast
 
@@ -191,7 +192,7 @@ def bench_training(device, repeats, results, log):
             "plain": make_step(plain, image_batch(device), fwd_gps_images, device, optimized=False),
             "optimized_feature_cache": make_step(cached, image_batch(device), fwd_gps_cached, device),
         },
-        max(repeats, 5), device=device,
+        max(repeats, 5), device=device, settle=1,
     )
     # the cached step alone is milliseconds: time it over many steps for a stable figure
     step = make_step(cached, image_batch(device), fwd_gps_cached, device)
@@ -216,7 +217,7 @@ def bench_training(device, repeats, results, log):
                 "plain": make_step(lora_plain, image_batch(device), fwd_images, device, optimized=False),
                 "optimized": make_step(lora_fast, image_batch(device), fwd_images, device),
             },
-            repeats, device=device,
+            repeats, device=device, settle=1,
         )
         del lora_plain, lora_fast
     except ImportError as exc:
@@ -332,9 +333,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="3 repeats")
     parser.add_argument("--threads", type=int, default=None, help="torch.set_num_threads (default: torch's)")
+    parser.add_argument("--malloc", choices=("keep", "default"), default="keep",
+                        help="keep: glibc keeps freed memory, as training sets it (vint_adapt.runtime); default: as is")
     args = parser.parse_args()
     if args.threads:
         torch.set_num_threads(args.threads)
+    malloc_kept = keep_freed_memory() if args.malloc == "keep" else False
     device = torch.device(args.device)
     repeats = 3 if args.quick else args.repeats
     t0 = time.perf_counter()
@@ -354,7 +358,8 @@ def main() -> None:
             "matmul_bf16_gflops": matmul_gflops(device, torch.bfloat16),
             "load_average_start": load_average(),
         },
-        "settings": {"batch": BATCH, "image": [H, W], "repeats": repeats, "statistic": "median of interleaved repeats"},
+        "settings": {"batch": BATCH, "image": [H, W], "repeats": repeats, "malloc_keeps_freed_memory": malloc_kept,
+                     "statistic": "median of interleaved repeats (training: each after one untimed settling step)"},
         "reference_official_cpu": {"training_samples_per_s_batch16": 10.8, "forward_batch1_ms": 48.0},
     }
     bench_training(device, repeats, results, log)

@@ -51,10 +51,13 @@ def matmul_gflops(device: torch.device, dtype: torch.dtype, n: int = 2048, repea
 
 def interleaved_medians(
     fns: dict[str, Callable[[], None]], repeats: int, warmup: int = 1, device: torch.device | None = None,
+    settle: int = 0,
 ) -> dict[str, dict[str, float]]:
     """Time each callable ``repeats`` times, round-robin (so load changes hit all variants alike).
 
-    Returns ``{name: {"median_s", "min_s", "max_s", "n"}}``.
+    ``settle`` untimed calls precede each timed one: after another variant ran, the first call of a big
+    training step re-faults the memory the other freed (glibc unmaps large blocks), which a training run,
+    stepping one model, does not pay. Returns ``{name: {"median_s", "min_s", "max_s", "n"}}``.
     """
     device = device or torch.device("cpu")
     for fn in fns.values():
@@ -64,6 +67,9 @@ def interleaved_medians(
     times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
+            for _ in range(settle):
+                fn()
+            sync(device)
             t = time.perf_counter()
             fn()
             sync(device)

@@ -229,6 +229,9 @@ def resume_path(cfg: DictConfig, run_dir: Path) -> str | None:
 
 def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     """Train as the recipe says; write checkpoints, CSV metrics and ``model.pt``; return a summary."""
+    from vint_adapt.runtime import keep_freed_memory
+
+    keep_freed_memory()  # big activations reuse their pages instead of page-faulting every step
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "resolved_config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))

@@ -1,0 +1,36 @@
+"""Process-wide CPU runtime settings that training applies (and the benchmarks, so they measure the same)."""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import sys
+
+# glibc mallopt parameters (malloc.h)
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_MAX = -4
+
+_applied = False
+
+
+def keep_freed_memory() -> bool:
+    """Let glibc's malloc keep freed memory for reuse instead of handing it back to the OS (Linux only).
+
+    A ViNT training step at batch 16 allocates activations of up to ~50 MB each. glibc serves blocks that
+    big with ``mmap`` and unmaps them when freed, so every step page-faults about a gigabyte of freshly
+    zeroed memory: ``F.pad`` on one such tensor took 20 ms where the arithmetic needs 3 (2-core CPU).
+    Serving everything from the heap and never trimming it makes later steps reuse the same pages (full
+    fine-tune 18.1 -> 20.2 samples/s). Process-wide and idempotent; a no-op (returning False) elsewhere.
+    """
+    global _applied
+    if _applied:
+        return True
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # not glibc (e.g. musl): leave the allocator alone
+        return False
+    _applied = bool(mallopt(_M_MMAP_MAX, 0)) and bool(mallopt(_M_TRIM_THRESHOLD, 1 << 30))
+    return _applied
