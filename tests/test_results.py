@@ -73,6 +73,8 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path) 
     labels = {r["task"]: (r["method"], r["family"], r["goal"], r["adapter"], r["init"]) for r in rows}
     assert labels["gps_adapt"] == ("ViNT (pretrained) + GPS adapter", "ViNT", "position", "gps", "pretrained")
     assert labels["scratch"] == ("Scratch (images)", "Scratch", "image", "image", "scratch")
+    assert {r["task"]: r["lr"] for r in rows} == {"gps_adapt": 1e-4, "scratch": 5e-4}  # the recipes' lrs
+    assert all(r["adapter_lr"] is None for r in rows)
     # the in-process API agrees with the CLI's file, and warns about the same folder
     with pytest.warns(JobSkippedWarning, match="crashed_job"):
         direct = collect_rows([sweep, crashed])

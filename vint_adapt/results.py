@@ -41,15 +41,16 @@ PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "freeze", "lora",
-    "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
-    "eval_town", "episodes", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
-    "arrival_rate", "progress", "val_total_loss", "train_seconds", "global_steps", "trainable_params",
-    "total_params",
+    "lr", "adapter_lr", "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours",
+    "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
+    "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss", "train_seconds",
+    "global_steps", "trainable_params", "total_params",
 )
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
 NUMERIC = {
-    "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "episodes",
-    *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps", "trainable_params", "total_params",
+    "lr", "adapter_lr", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
+    "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
+    "total_params",
 }
 INTEGER = {"train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
 
@@ -186,7 +187,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
     data = {  # what the training used (an evaluation job's own data settings mean nothing)
         "train_env": "+".join(map(str, towns)) if towns else (env.get("name") if isinstance(env, dict) else env),
         "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
-        "pool_hours": _get(cfg, "data.pool_hours"),
+        "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
+        "adapter_lr": _get(cfg, "optim.adapter_lr"),
     } if kind == "train" else {}
     row: dict[str, Any] = {
         "job_dir": str(job), "model": summary.get("model_path") or evaluation.get("checkpoint"), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
