@@ -39,5 +39,21 @@ SHORT="env=target data.pool_hours=0.1 trainer.max_epochs=8 eval.episodes=10 logg
 "$PY" -m vint_adapt task=evaluate policy=oracle env=test eval.episodes=10 logger.wandb=false hydra.run.dir="$STUDY/oracle"
 "$PY" -m vint_adapt task=evaluate policy=straight env=test eval.episodes=10 logger.wandb=false hydra.run.dir="$STUDY/straight"
 
+# session 3: 50-episode re-evaluations of the models above (the table keeps, per model, the evaluation with
+# the most episodes), and whole-model adaptation at other lrs, image fine-tuning and the routing baseline
+S3="${STUDY3_DIR:-outputs/study3}"
+E50="env=test eval.episodes=50 logger.wandb=false"
+COMMON50="${COMMON/eval.episodes=10/eval.episodes=50}"
+for job in scratch_gps/0 seeds/scratch_gps_s1 seeds/scratch_gps_s2 gps_frozen/0 gps_frozen/1 seeds/gps_frozen_s1 \
+           seeds/gps_frozen_s2 gps_adapt/0 scratch_image/0 frozen_encoder/0 frozen_encoder/1 command_frozen/0 command_frozen/1; do
+    "$PY" -m vint_adapt task=evaluate checkpoint="$STUDY/$job/model.pt" $E50 hydra.run.dir="$S3/eval50/${job//\//_}"
+done
+"$PY" -m vint_adapt task=gps_adapt optim.adapter_lr=1e-3 data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S3/gps_adapt_alr_s0"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt task=gps_adapt optim.lr=5e-4 data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S3/gps_adapt_lr5e-4_s$seed"
+done
+"$PY" -m vint_adapt task=image_finetune data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S3/image_finetune_s0"
+"$PY" -m vint_adapt task=scratch task.goal=routing adapter.name=command data.hours=0.02 seed=0 $COMMON50 hydra.run.dir="$S3/scratch_command_s0"
+
 mkdir -p results
-"$PY" -m vint_adapt.results "$STUDY" outputs/study2_short --out results/table.csv --plot --notebook
+"$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" --out results/table.csv --plot --notebook

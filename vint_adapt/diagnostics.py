@@ -1,0 +1,103 @@
+"""Open-loop diagnostics of trained models on a dataset split: how well, and from what, they steer.
+
+``python -m vint_adapt.diagnostics --data <dataset root> [--split test] [--goal position] model.pt [...]``
+
+For each model, over the split's samples with an action label (``action_mask``):
+
+* ``lateral_corr`` / ``lateral_slope``: correlation and least-squares slope of the predicted against the
+  labelled lateral offset of the last waypoint (slope < 1: under-steering);
+* ``vision_reliance``: the mean absolute change of that prediction when the observation frames of the batch
+  are shuffled among its samples while each keeps its own goal, in the label's units (compare with
+  ``label_mean_abs``). A model that steers from the goal alone scores near 0. For image goals the goal
+  encoder's own current frame is shuffled with the observations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+import torch
+from torch import nn
+
+
+@torch.no_grad()
+def steering_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]], seed: int = 0) -> dict[str, float]:
+    """Lateral agreement and vision reliance of ``model`` (eval mode) over ``batches`` (see the module doc)."""
+    from vint_adapt.data.transforms import normalize_frames
+    from vint_adapt.training.module import prepare_goal
+
+    model.eval()
+    generator = torch.Generator().manual_seed(seed)
+    predicted, labels, changes = [], [], []
+    for batch in batches:
+        mask = batch["action_mask"].bool()
+        if not mask.any():
+            continue
+        obs, goal = normalize_frames(batch["obs"]), prepare_goal(batch["goal"])
+        shuffled = obs[torch.randperm(obs.shape[0], generator=generator)]
+        lateral = model(obs, goal)[1][:, -1, 1]
+        predicted.append(lateral[mask])
+        labels.append(batch["actions"][:, -1, 1][mask])
+        changes.append((lateral - model(shuffled, goal)[1][:, -1, 1])[mask].abs())
+    if not labels:
+        raise ValueError("no sample with an action label in these batches")
+    pred, label = torch.cat(predicted).double().numpy(), torch.cat(labels).double().numpy()
+    varied = label.size > 1 and label.std() > 1e-9 and pred.std() > 1e-12  # a straight drive has no slope
+    return {
+        "samples": int(label.size),
+        "lateral_corr": float(np.corrcoef(label, pred)[0, 1]) if varied else float("nan"),
+        "lateral_slope": float(np.polyfit(label, pred, 1)[0]) if varied else float("nan"),
+        "vision_reliance": float(torch.cat(changes).mean()),
+        "label_mean_abs": float(np.abs(label).mean()),
+    }
+
+
+def split_batches(root: str, split: str, goal: str, context_size: int, len_traj_pred: int,
+                  batch_size: int = 32, seed: int = 0) -> list[dict[str, Any]]:
+    """The samples of one dataset split for the ``goal`` task spec, in fixed batches."""
+    from torch.utils.data import DataLoader
+
+    from vint_adapt.data import ViNTDataset
+    from vint_adapt.data.format import load_dataset
+    from vint_adapt.registry import get_task
+
+    trajectories = load_dataset(root, split)
+    if not trajectories:
+        raise ValueError(f"{root}: split '{split}' has no trajectories")
+    dataset = ViNTDataset(trajectories, get_task(goal)(), context_size=context_size, len_traj_pred=len_traj_pred,
+                          seed=seed)
+    return list(DataLoader(dataset, batch_size=batch_size, shuffle=False))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """CLI: print (and optionally write as JSON) the diagnostics of each model."""
+    from vint_adapt.training.build import load_model
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("models", nargs="+", help="model.pt files (or run folders holding one)")
+    parser.add_argument("--data", required=True, help="an official-layout dataset root")
+    parser.add_argument("--split", default="test")
+    parser.add_argument("--goal", default="position", help="task-spec name of the models' goal modality")
+    parser.add_argument("--out", help="write the figures as JSON here")
+    args = parser.parse_args(argv)
+    results, batches = {}, None
+    for name in args.models:
+        path = Path(name) / "model.pt" if Path(name).is_dir() else Path(name)
+        model = load_model(path)
+        if batches is None:  # every model is compared on the same samples
+            batches = split_batches(args.data, args.split, args.goal, model.context_size, model.len_traj_pred)
+        results[str(path)] = figures = steering_diagnostics(model, batches)
+        print(f"{str(path):60s} " + " ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}"
+                                             for k, v in figures.items()))
+    if args.out:
+        Path(args.out).write_text(json.dumps(results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
