@@ -184,3 +184,12 @@ def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, w
     assert row["success"] == pytest.approx(evaluation["success"])
     # the other three keep their own 1-episode evaluations
     assert sorted(r["episodes"] for r in rows) == [1, 1, 1, 2]
+
+
+def test_a_moved_job_folder_describes_its_own_model(sweep: Path, tmp_path: Path) -> None:
+    import shutil
+
+    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
+    moved = Path(shutil.copytree(job, tmp_path / "moved" / "0"))  # summary.json still names the old path
+    (row,) = collect_rows([moved.parent])
+    assert row["model"] == str((moved / "model.pt").resolve()) and row["job_dir"] == str(moved)

@@ -191,7 +191,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
     } if kind == "train" else {}
     row: dict[str, Any] = {
-        "job_dir": str(job), "model": summary.get("model_path") or evaluation.get("checkpoint"), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
+        "job_dir": str(job), "model": _model_of(job, summary, evaluation), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
         "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
@@ -202,6 +202,15 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "total_params": summary.get("total_params"),
     }
     return {key: row.get(key) for key in COLUMNS}
+
+
+def _model_of(job: Path, summary: dict[str, Any], evaluation: dict[str, Any]) -> str | None:
+    """The model a row describes: the job's own ``model.pt`` (right even after the folder was moved), else
+    the path its summary recorded."""
+    own = job / "model.pt"
+    if own.is_file():
+        return str(own.resolve())
+    return summary.get("model_path") or evaluation.get("checkpoint")
 
 
 def _training_row_of(checkpoint: Any) -> dict[str, Any] | None:
