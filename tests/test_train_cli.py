@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -101,6 +102,20 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     assert all(k.startswith("goal_encoder.") for k in partial["state_dict"])
     rebuilt = load_model(run_dir / "trained_parts.pt")
     assert _same(rebuilt.state_dict(), tuned.state_dict())
+
+
+def test_bf16_mixed_whole_model_run_with_adapter_lr(workspace: Path, tiny_backbone: Path) -> None:
+    """trainer.precision=bf16-mixed on CPU (depthwise convs kept fp32) with a separate adapter lr trains."""
+    run_dir = workspace / "gps_bf16_adapter_lr"
+    run_cli("task=gps_adapt", "trainer.precision=bf16-mixed", "optim.adapter_lr=1e-3", *TINY,
+            f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+            f"hydra.run.dir={run_dir}", cwd=workspace)
+    losses = [float(r["train/total_loss_step"]) for r in csv.DictReader(open(run_dir / "csv" / "metrics.csv"))
+              if r.get("train/total_loss_step")]
+    assert losses and all(np.isfinite(losses))
+    base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
+    assert tuned.obs_encoder._conv_stem.weight.dtype == torch.float32  # weights stay fp32
+    assert not _same(_state(base, "obs_encoder."), _state(tuned, "obs_encoder."))  # the whole model trained
 
 
 def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backbone: Path) -> None:
