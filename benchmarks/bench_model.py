@@ -254,7 +254,7 @@ def bench_inference(device, repeats, results, log):
         log(f"inference: forward batch {batch} ...")
         out[f"forward_batch{batch}"] = interleaved_medians(
             {"plain": run(model), "optimized": run(fast), "optimized_bn_folded": run(folded)},
-            repeats * 3, device=device,
+            repeats * 3, device=device, settle=1,
         )
 
     # per control step: the full batch-1 forward (no cache) vs the rolling-cache policy
@@ -293,7 +293,7 @@ def bench_inference(device, repeats, results, log):
             "rolling_cache_traced_gps_goal_bf16_decoder": lambda: policy_gps_bf16.step(frame, gps_goal),
             "image_goal_encoder_alone_eager_optimized": lambda: _goal_encoder_alone(policy_image_eager, device),
         },
-        repeats * 4, device=device,
+        repeats * 4, device=device, settle=1,  # a robot loop runs one policy: its weights stay cached
     )
     results["inference"] = out
 
@@ -359,7 +359,7 @@ def main() -> None:
             "load_average_start": load_average(),
         },
         "settings": {"batch": BATCH, "image": [H, W], "repeats": repeats, "malloc_keeps_freed_memory": malloc_kept,
-                     "statistic": "median of interleaved repeats (training: each after one untimed settling step)"},
+                     "statistic": "median of interleaved repeats, each after one untimed settling call"},
         "reference_official_cpu": {"training_samples_per_s_batch16": 10.8, "forward_batch1_ms": 48.0},
     }
     bench_training(device, repeats, results, log)
