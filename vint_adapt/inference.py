@@ -8,7 +8,9 @@ frame only). The result equals ``model(obs_img, goal)`` on the same context wind
 
 For speed the policy runs an *inference copy* of the model (the caller's model is untouched):
 :func:`vint_adapt.model.fast.optimize_for_speed` forwards and, with ``fold_bn=True``, every BatchNorm folded
-into the conv before it (eval statistics only; exact up to rounding). The image goal encoder still runs each
+into the conv before it (eval statistics only; exact up to rounding). By default (``trace=True``) the frame
+encoder, the decoder and the image goal encoder then run as frozen TorchScript graphs, traced on first use for
+each input shape (GPS control step 15.4 -> 9.7 ms on the 2-core CPU). The image goal encoder still runs each
 step, on ``cat(current frame, goal)``: it cannot be cached.
 
 :func:`export_torchscript` writes a traced TorchScript of the eval model's full forward whose outputs match
