@@ -152,4 +152,9 @@ def test_plugin_adapter_is_covered_by_the_contract_test(plugin_env: dict[str, st
     """The contract test parametrises over every registered adapter: the plugin's is checked with no edit."""
     proc = _run(["-m", "pytest", "tests/test_adapter_contract.py", "-q", "-k", "heading"], cwd=REPO, env=plugin_env)
     counts = re.search(r"(\d+) passed", proc.stdout)
-    assert counts and int(counts.group(1)) == 6 and "failed" not in proc.stdout, proc.stdout[-2000:]
+    # as many contract tests as a built-in adapter gets
+    builtin = _run(["-m", "pytest", "tests/test_adapter_contract.py", "-q", "--collect-only", "-k", "gps"],
+                   cwd=REPO, env=plugin_env)
+    expected = len([line for line in builtin.stdout.splitlines() if "::" in line])
+    assert expected >= 6 and counts and int(counts.group(1)) == expected and "failed" not in proc.stdout, (
+        expected, proc.stdout[-2000:])
