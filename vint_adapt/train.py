@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data
-from vint_adapt.model.vint import ViNT
+from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task
 from vint_adapt.training.build import (
     architecture,
@@ -109,7 +109,7 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
             model, rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
             targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
             # a new goal adapter always trains in full
-            modules_to_save=["goal_encoder", "compress_goal_enc"] if spec["name"] != "image" else None,
+            modules_to_save=list(GOAL_ADAPTER_MODULES) if spec["name"] != "image" else None,
         )
     return trainable, model, spec, base
 

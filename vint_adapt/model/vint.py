@@ -14,6 +14,8 @@ from vint_adapt.model.config import ViNTConfig
 from vint_adapt.model.efficientnet import build_efficientnet, feature_dim, pooled_features
 
 DECODER_OUTPUT_LAYERS = (256, 128, 64, 32)
+# the submodules that form the goal adapter: ViNT.set_goal_encoder replaces both together
+GOAL_ADAPTER_MODULES = ("goal_encoder", "compress_goal_enc")
 
 
 class PositionalEncoding(nn.Module):

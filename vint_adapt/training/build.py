@@ -15,7 +15,7 @@ from vint_adapt.checkpoint import (
     load_state_dict_checked,
     save_checkpoint,
 )
-from vint_adapt.model.vint import ViNT, ViNTConfig
+from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT, ViNTConfig
 from vint_adapt.registry import get_adapter
 
 ARCH_KEYS = tuple(ViNTConfig.__dataclass_fields__)
@@ -34,7 +34,7 @@ def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: ViNT) -> nn.
     return builder(token_dim=model.obs_encoding_size, **kwargs)
 
 
-GOAL_PREFIXES = ("goal_encoder.", "compress_goal_enc.")
+GOAL_PREFIXES = tuple(f"{name}." for name in GOAL_ADAPTER_MODULES)
 
 
 def load_weights(model: ViNT, path: str, strict: bool = False, skip_goal: bool = False) -> tuple[list[str], list[str]]:

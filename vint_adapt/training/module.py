@@ -11,6 +11,7 @@ from torch import nn
 
 from vint_adapt.data.transforms import normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
+from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
 from vint_adapt.training.loss import compute_losses
 from vint_adapt.training.metrics import make_loss_metrics
 
@@ -30,12 +31,9 @@ def warmup_cosine(step: int, warmup_steps: int, total_steps: int, min_ratio: flo
     return min_ratio + (1.0 - min_ratio) * 0.5 * (1.0 + math.cos(math.pi * progress))
 
 
-ADAPTER_MODULES = frozenset({"goal_encoder", "compress_goal_enc"})
-
-
 def is_adapter_parameter(name: str) -> bool:
     """Whether a parameter name (plain, LoRA- or wrapper-prefixed) belongs to the goal adapter."""
-    return not ADAPTER_MODULES.isdisjoint(name.split("."))
+    return not set(GOAL_ADAPTER_MODULES).isdisjoint(name.split("."))
 
 
 def parameter_groups(model: nn.Module, lr: float, adapter_lr: float | None) -> list[dict[str, Any]]:
