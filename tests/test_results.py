@@ -193,3 +193,18 @@ def test_a_moved_job_folder_describes_its_own_model(sweep: Path, tmp_path: Path)
     moved = Path(shutil.copytree(job, tmp_path / "moved" / "0"))  # summary.json still names the old path
     (row,) = collect_rows([moved.parent])
     assert row["model"] == str((moved / "model.pt").resolve()) and row["job_dir"] == str(moved)
+
+
+def test_paper_table_and_curves_never_mix_evaluation_towns() -> None:
+    from vint_adapt.results import evaluation_town, success_curves
+
+    def row(town, success, seed):
+        return {"kind": "train", "family": "Scratch", "goal": "position", "data_hours": 0.02, "train_hours": 0.03,
+                "seed": seed, "success": success, "eval_town": town, "global_steps": 800}
+
+    rows = [row("test", 0.8, 0), row("test", 0.6, 1), row("target", 0.1, 0)]  # a re-evaluation elsewhere
+    assert evaluation_town(rows) == "test"
+    (scratch,) = paper_table(rows)
+    assert scratch["Positions success"] == pytest.approx(0.7) and scratch["Positions n"] == 2
+    assert paper_table(rows, town="target")[0]["Positions success"] == pytest.approx(0.1)
+    assert success_curves(rows)["position"]["Scratch"][0][3] == 2

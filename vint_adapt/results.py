@@ -314,8 +314,24 @@ def _family_sort_key(family: str) -> tuple:
     return (FAMILY_ORDER.index(family), "") if family in FAMILY_ORDER else (len(FAMILY_ORDER), family)
 
 
-def paper_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+def evaluation_town(rows: Sequence[dict[str, Any]]) -> str | None:
+    """The town most evaluated training jobs were evaluated in (the study's held-out town)."""
+    towns = [r.get("eval_town") for r in rows
+             if r.get("kind", "train") == "train" and r.get("success") is not None and r.get("eval_town")]
+    return max(sorted(set(towns)), key=towns.count) if towns else None
+
+
+def _evaluated_in(rows: Sequence[dict[str, Any]], town: str | None) -> list[dict[str, Any]]:
+    """The evaluated training rows of one town (default :func:`evaluation_town`): towns are never mixed."""
+    town = town or evaluation_town(rows)
+    return [r for r in rows if r.get("kind", "train") == "train" and r.get("success") is not None
+            and r.get("eval_town") == town]
+
+
+def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list[dict[str, Any]]:
     """The paper's adaptation table: one row per method family, columns :data:`PAPER_COLUMNS`.
+
+    Only evaluations in ``town`` count (default: the town most jobs were evaluated in).
 
     Each cell is the mean over the evaluated jobs of that family and goal modality **at the largest data
     size** the family was trained with for that modality, and among those at the largest training budget
@@ -324,8 +340,8 @@ def paper_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     ``<column> n`` the number of jobs averaged. Families without any evaluated job are left out.
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
-    for row in rows:
-        if row.get("kind", "train") == "train" and row.get("success") is not None and row.get("goal") in GOAL_LABELS:
+    for row in _evaluated_in(rows, town):
+        if row.get("goal") in GOAL_LABELS:
             groups[(row["family"], row["goal"])].append(row)
     table: dict[str, dict[str, Any]] = {}
     for (family, goal), members in groups.items():
@@ -361,12 +377,14 @@ def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None
     return "\n".join(lines)
 
 
-def success_curves(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, list[tuple[float, float, float, int]]]]:
-    """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of evaluated jobs."""
+def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
+                   ) -> dict[str, dict[str, list[tuple[float, float, float, int]]]]:
+    """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of the jobs
+    evaluated in ``town`` (default: the town most jobs were evaluated in)."""
     points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
-    for row in rows:
+    for row in _evaluated_in(rows, town):
         size = data_size(row)
-        if row.get("kind", "train") == "train" and row.get("success") is not None and size is not None:
+        if size is not None:
             points[row.get("goal") or "?"][row["family"]][float(size)].append(float(row["success"]))
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
