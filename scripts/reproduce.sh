@@ -54,6 +54,11 @@ for seed in 0 1 2; do
 done
 "$PY" -m vint_adapt task=image_finetune data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S3/image_finetune_s0"
 "$PY" -m vint_adapt task=scratch task.goal=routing adapter.name=command data.hours=0.02 seed=0 $COMMON50 hydra.run.dir="$S3/scratch_command_s0"
+# equal compute instead of equal steps: the adapter on the frozen backbone (cached features) for 4,000 steps
+for seed in 0 1; do
+    "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=$seed \
+        ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$B" hydra.run.dir="$S3/gps_frozen_4000steps_s$seed"
+done
 
 mkdir -p results
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" --out results/table.csv --plot --notebook
