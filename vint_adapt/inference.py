@@ -104,39 +104,15 @@ def _as_normalized_frames(frame: Any) -> torch.Tensor:
     return frame.float()
 
 
-class _FrameEncoder(nn.Module):
-    """One normalised frame ``[B, 3, H, W]`` -> its observation token ``[B, D]``."""
+class _Method(nn.Module):
+    """One method of the model (``encode_frames``, ``goal_token``, ``decode``) as a module to trace."""
 
-    def __init__(self, model: nn.Module) -> None:
+    def __init__(self, model: nn.Module, name: str) -> None:
         super().__init__()
-        self.obs_encoder, self.compress_obs_enc = model.obs_encoder, model.compress_obs_enc
+        self.model, self.name = model, name
 
-    def forward(self, frame: torch.Tensor) -> torch.Tensor:
-        from vint_adapt.model.efficientnet import pooled_features
-
-        return self.compress_obs_enc(pooled_features(self.obs_encoder, frame))
-
-
-class _GoalEncoder(nn.Module):
-    """(current frame, goal) -> the goal token ``[B, D]`` or ``[B, 1, D]``."""
-
-    def __init__(self, model: nn.Module) -> None:
-        super().__init__()
-        self.goal_encoder, self.compress_goal_enc = model.goal_encoder, model.compress_goal_enc
-
-    def forward(self, current: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
-        return self.compress_goal_enc(self.goal_encoder(current, goal))
-
-
-class _Decoder(nn.Module):
-    """Tokens ``[B, P+2, D]`` -> (dist, actions): ``ViNT.decode``."""
-
-    def __init__(self, model: nn.Module) -> None:
-        super().__init__()
-        self.model = model
-
-    def forward(self, tokens: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.model.decode(tokens)
+    def forward(self, *inputs: Any) -> Any:
+        return getattr(self.model, self.name)(*inputs)
 
 
 class _TracedPerSignature:
@@ -189,9 +165,9 @@ class ViNTPolicy:
         self.context = int(self.model.context_size) + 1
         self._tokens: torch.Tensor | None = None  # [B, P+1, D], oldest first
         self._image_goal = hasattr(self.model.goal_encoder, "late_fusion")
-        self._encode_frame = _FrameEncoder(self.model)
-        self._encode_goal = _GoalEncoder(self.model)
-        self._decode = _Decoder(self.model)
+        self._encode_frame = _Method(self.model, "encode_frames")
+        self._encode_goal = _Method(self.model, "goal_token")
+        self._decode = _Method(self.model, "decode")
         if trace:  # the adapters' goals may not be tensors: only the image goal encoder is traced
             self._encode_frame = _TracedPerSignature(self._encode_frame)
             self._decode = _TracedPerSignature(self._decode)
@@ -222,10 +198,7 @@ class ViNTPolicy:
             goal = _as_normalized_frames(goal)
         if isinstance(goal, torch.Tensor):
             goal = goal.to(self.device)
-        goal_token = self._encode_goal(current, goal)
-        if goal_token.dim() == 2:
-            goal_token = goal_token.unsqueeze(1)
-        tokens = torch.cat([self._tokens, goal_token], dim=1).to(self.decoder_dtype)
+        tokens = torch.cat([self._tokens, self._encode_goal(current, goal)], dim=1).to(self.decoder_dtype)
         dist, actions = self._decode(tokens)
         return dist.float(), actions.float()
 

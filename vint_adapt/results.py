@@ -191,8 +191,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
     } if kind == "train" else {}
     row: dict[str, Any] = {
-        "job_dir": str(job), "model": _model_of(job, summary, evaluation), "method": method, "family": family, "kind": kind, "task": task, "goal": goal,
-        "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
+        "job_dir": str(job), "model": _model_of(job, summary, evaluation), "method": method, "family": family,
+        "kind": kind, "task": task, "goal": goal, "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
         "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),

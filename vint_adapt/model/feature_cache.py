@@ -191,7 +191,4 @@ def forward_from_features(
     is needed only by goal encoders that look at it (the image goal encoder).
     """
     obs_tokens = encode_observation_features(model, obs_features)
-    goal_token = model.compress_goal_enc(model.goal_encoder(obs_current, goal))
-    if goal_token.dim() == 2:
-        goal_token = goal_token.unsqueeze(1)
-    return model.decode(torch.cat([obs_tokens, goal_token], dim=1))
+    return model.decode(torch.cat([obs_tokens, model.goal_token(obs_current, goal)], dim=1))

@@ -135,13 +135,21 @@ class ViNT(nn.Module):
         batch = obs_img.shape[0]
         # Frames go through the encoder as one batch ordered frame-major, as the official model does.
         frames = torch.cat(torch.split(obs_img, 3, dim=1), dim=0)
-        features = self.compress_obs_enc(pooled_features(self.obs_encoder, frames))
+        features = self.encode_frames(frames)
         return features.reshape(self.context_size + 1, batch, self.obs_encoding_size).transpose(0, 1)
 
-    def encode_goal(self, obs_img: torch.Tensor, goal: Any) -> torch.Tensor:
-        """The goal token [B, 1, D]."""
-        token = self.compress_goal_enc(self.goal_encoder(obs_img[:, 3 * self.context_size :], goal))
+    def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
+        """Observation tokens [N, D] of N normalised frames [N, 3, H, W], each encoded on its own."""
+        return self.compress_obs_enc(pooled_features(self.obs_encoder, frames))
+
+    def goal_token(self, obs_current: torch.Tensor | None, goal: Any) -> torch.Tensor:
+        """The goal token [B, 1, D] from the current frame [B, 3, H, W] (image goals look at it) and the goal."""
+        token = self.compress_goal_enc(self.goal_encoder(obs_current, goal))
         return token.unsqueeze(1) if token.dim() == 2 else token
+
+    def encode_goal(self, obs_img: torch.Tensor, goal: Any) -> torch.Tensor:
+        """The goal token [B, 1, D] of the stacked context frames' current frame and the goal."""
+        return self.goal_token(obs_img[:, 3 * self.context_size :], goal)
 
     def decode(self, tokens: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Tokens [B, P+2, D] -> (dist_pred [B, 1], action_pred [B, H, 4 or 2])."""
