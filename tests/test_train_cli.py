@@ -122,7 +122,7 @@ def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backb
     tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
     common = [*tiny, "trainer.max_epochs=3", "trainer.limit_train_batches=3",
               f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
-              "task=image_finetune"]
+              "task=image_finetune", "data.colour_jitter=0.5"]  # the resumed run redraws the same colour maps
     straight_dir, killed_dir = workspace / "resume_straight", workspace / "resume_killed"
     run_cli(*common, f"hydra.run.dir={straight_dir}", cwd=workspace)
 
@@ -164,6 +164,13 @@ def test_wrong_types_and_unknown_choices_are_clear_errors(workspace: Path) -> No
                               cwd=workspace, check=False)
     assert unknown_adapter.returncode != 0
     assert "sonar" in unknown_adapter.stderr and "gps" in unknown_adapter.stderr and "command" in unknown_adapter.stderr
+
+
+def test_colour_jitter_through_the_cached_frozen_encoder_is_a_clear_error(workspace: Path, tiny_backbone: Path) -> None:
+    proc = run_cli("task=gps_adapt", "task.freeze=[backbone]", "data.colour_jitter=0.5", *TINY,
+                   f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+                   f"hydra.run.dir={workspace / 'jitter_frozen'}", cwd=workspace, check=False)
+    assert proc.returncode != 0 and "data.colour_jitter=0.5" in proc.stderr and "data.feature_cache=false" in proc.stderr
 
 
 def test_missing_backbone_names_the_command(workspace: Path) -> None:

@@ -72,6 +72,7 @@ class DataConfig:
     image_size: List[int] = field(default_factory=lambda: [64, 85])
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
     skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
+    colour_jitter: float = 0.0  # 0..1: random per-sample colour transform of training frames (data/augment.py)
 
 
 @dataclass

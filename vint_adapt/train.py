@@ -251,7 +251,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
         schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
         seed=cfg.seed, frame_features=features, bn_calibration_batches=cfg.optim.bn_calibration_batches,
-        adapter_lr=cfg.optim.adapter_lr,
+        adapter_lr=cfg.optim.adapter_lr, colour_jitter=cfg.data.colour_jitter,
     )
     n_trainable, n_total = count_parameters(model)
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

@@ -9,6 +9,7 @@ import lightning.pytorch as pl
 import torch
 from torch import nn
 
+from vint_adapt.data.augment import check_strength, colour_augment_batch
 from vint_adapt.data.transforms import normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
@@ -78,6 +79,7 @@ class ViNTModule(pl.LightningModule):
         frame_features: torch.Tensor | None = None,
         bn_calibration_batches: int = 32,
         adapter_lr: float | None = None,
+        colour_jitter: float = 0.0,
     ) -> None:
         super().__init__()
         self.model = model
@@ -88,6 +90,13 @@ class ViNTModule(pl.LightningModule):
         self.lr, self.weight_decay = lr, weight_decay
         self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
         self.adapter_lr = adapter_lr
+        if colour_jitter and frame_features is not None:
+            raise ValueError(
+                f"data.colour_jitter={colour_jitter} needs the observation encoder to see each step's frames, but "
+                "it is frozen and its features come from the feature cache; set data.feature_cache=false to "
+                "augment through the frozen encoder, or data.colour_jitter=0"
+            )
+        self.colour_jitter = check_strength(colour_jitter)
         self.alpha = alpha
         self.seed = seed
         self.bn_calibration_batches = int(bn_calibration_batches)
@@ -136,8 +145,8 @@ class ViNTModule(pl.LightningModule):
         )
 
     def training_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
-        """One optimisation step on the official weighted loss."""
-        losses = self._losses(batch)
+        """One optimisation step on the official weighted loss (on colour-augmented frames when enabled)."""
+        losses = self._losses(colour_augment_batch(batch, self.colour_jitter))
         if not torch.isfinite(losses["total_loss"]):
             last = getattr(self.trainer.checkpoint_callback, "last_model_path", "") or "none saved yet"
             raise NonFiniteLossError(

@@ -1,0 +1,75 @@
+"""Colour augmentation of training batches: one random colour transform per sample, applied alike to its
+context frames and its image goal.
+
+Why: the towns differ in look (asphalt, ground and marking colours, brightness polarity). A backbone pretrained
+on a few looks learns colour cues that do not carry over to an unseen one, and an adapted policy that steers
+from those features leaves the road there (``results/README.md``). Randomising the look during pretraining makes
+the geometry (edges, markings, road shape) the only stable cue.
+
+A sample's transform, at ``strength`` s in [0, 1]: a random permutation of the RGB channels (with probability
+s), an independent gain in ``[1 - s/2, 1 + s/2]`` and offset in ``[-s/4, s/4]`` per channel, a mix towards
+grey with probability ``s/5``, and brightness inversion with probability ``s/4``. Frames stay uint8, so every
+downstream path (normalisation, the goal encoder, the frame-stacking conventions) is unchanged.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+import torch
+
+_PERMUTATIONS = torch.tensor(list(itertools.permutations(range(3))))  # [6, 3]; row 0 is the identity
+_GREY = torch.tensor([0.299, 0.587, 0.114])
+
+
+def check_strength(strength: float) -> float:
+    """``strength`` as a float, or a ValueError naming ``data.colour_jitter`` when it is outside [0, 1]."""
+    if not isinstance(strength, (int, float)) or not 0.0 <= strength <= 1.0:
+        raise ValueError(f"data.colour_jitter must be a number in [0, 1], got {strength!r}")
+    return float(strength)
+
+
+def random_colour_transforms(batch_size: int, strength: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per-sample affine colour maps ``(matrix [B, 3, 3], offset [B, 3])`` in 0..1 units, drawn from torch's
+    global generator (which the training loop seeds per step, so a resumed run draws the same ones)."""
+    strength = check_strength(strength)
+    permute = torch.rand(batch_size) < strength
+    choice = torch.where(permute, torch.randint(1, len(_PERMUTATIONS), (batch_size,)), 0)
+    matrix = torch.eye(3)[_PERMUTATIONS[choice]]  # [B, 3, 3]: output channel i reads input channel perm[i]
+    gains = 1.0 + strength * (torch.rand(batch_size, 3) - 0.5)
+    matrix = gains[:, :, None] * matrix
+    offset = strength * (torch.rand(batch_size, 3) - 0.5) / 2
+    grey = (torch.rand(batch_size) < strength / 5)[:, None, None]
+    grey_matrix = gains.mean(1)[:, None, None] * _GREY.expand(3, 3)  # every output channel = luminance
+    matrix = torch.where(grey, grey_matrix, matrix)
+    invert = (torch.rand(batch_size) < strength / 4)[:, None]
+    matrix = torch.where(invert[:, :, None], -matrix, matrix)
+    offset = torch.where(invert, 1.0 - offset, offset)
+    return matrix, offset
+
+
+def apply_colour_transforms(frames: torch.Tensor, matrix: torch.Tensor, offset: torch.Tensor) -> torch.Tensor:
+    """Apply per-sample colour maps to uint8 stacked frames ``[B, 3k, H, W]``; returns uint8 of the same shape."""
+    if frames.dtype != torch.uint8 or frames.dim() != 4 or frames.shape[1] % 3 != 0:
+        raise ValueError(f"expected uint8 [B, 3k, H, W] frames, got {frames.dtype} {tuple(frames.shape)}")
+    b, c, h, w = frames.shape
+    x = frames.reshape(b, c // 3, 3, h * w).to(torch.float32) / 255.0
+    y = torch.einsum("bij,bkjp->bkip", matrix.to(x.device), x) + offset.to(x.device)[:, None, :, None]
+    return (y.clamp_(0.0, 1.0) * 255.0).round_().to(torch.uint8).reshape(b, c, h, w)
+
+
+def colour_augment_batch(batch: dict[str, Any], strength: float) -> dict[str, Any]:
+    """A training batch with its context frames, and its goal when that is an image, colour-augmented alike.
+
+    ``strength`` 0 returns the batch unchanged. Non-image goals (positions, commands) pass through.
+    """
+    if strength == 0.0:
+        return batch
+    obs = batch["obs"]
+    matrix, offset = random_colour_transforms(obs.shape[0], strength)
+    out = dict(batch, obs=apply_colour_transforms(obs, matrix, offset))
+    goal = batch.get("goal")
+    if isinstance(goal, torch.Tensor) and goal.dtype == torch.uint8 and goal.dim() == 4:
+        out["goal"] = apply_colour_transforms(goal, matrix, offset)
+    return out
