@@ -4,11 +4,11 @@ Run (from the repository root; a few minutes on 2 CPU cores)::
 
     python benchmarks/bench_model.py --out benchmarks/results/cpu.json
     python benchmarks/bench_model.py --quick          # fewer repeats
-    python benchmarks/bench_model.py --device cuda    # on a GPU (bf16 autocast rows use CUDA autocast)
+    python benchmarks/bench_model.py --device cuda --batch 256   # on a GPU (benchmarks/gpu.sh runs the set)
 
 Not a test: prints a table and writes JSON. Every figure is the median of several interleaved repeats
 (baseline and optimized alternate, so load changes on a shared machine hit both alike); min/max are kept in
-the JSON. Regimes (batch 16 unless noted, one training step = forward + backward + AdamW step; plain rows use the
+the JSON. Regimes (``--batch``, 16 by default, one training step = forward + backward + AdamW step; plain rows use the
 official per-parameter AdamW, optimized rows the fused AdamW vint_adapt trains with):
 
 * full fine-tune (image goal): plain eager vs ``optimize_for_speed`` (fp32; plus a bf16-autocast row);
@@ -16,7 +16,7 @@ official per-parameter AdamW, optimized rows the fused AdamW vint_adapt trains w
   the observation encoder (the goal encoder still runs on ``cat(current, goal)``, forward only);
 * GPS adapter on a frozen backbone (only the adapter trains; gradients flow through the frozen
   Transformer to its goal token): plain vs cached features;
-* LoRA (``vint_adapt.lora`` if present): plain vs optimized encoders;
+* LoRA (``vint_adapt.lora``): plain vs optimized encoders;
 * eval forward latency at batch 1 and 9; per-control-step latency of the rolling-cache policy
   (``vint_adapt.inference.ViNTPolicy``) vs the full batch-1 forward.
 """
@@ -29,6 +29,7 @@ import json
 import os
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import torch
@@ -38,37 +39,22 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks.common import device_name, interleaved_medians, load_average, matmul_gflops  # noqa: E402
 from vint_adapt import ViNT  # noqa: E402
 from vint_adapt.inference import ViNTPolicy, inference_copy  # noqa: E402
+from vint_adapt.lora import LoraSettings, apply_lora  # noqa: E402
 from vint_adapt.model.fast import optimize_for_speed  # noqa: E402
 from vint_adapt.model.feature_cache import forward_from_features  # noqa: E402
 from vint_adapt.model.freezing import freeze_obs_encoder, set_train_mode  # noqa: E402
+from vint_adapt.registry import get_adapter  # noqa: E402
 from vint_adapt.runtime import keep_freed_memory  # noqa: E402
 from vint_adapt.training.module import make_adamw  # noqa: E402
 
-BATCH = 16
+DEFAULT_BATCH = 16
 H, W = 64, 85
 FEATURE = 1280
 
 
 def gps_encoder(token_dim: int = 512) -> torch.nn.Module:
-    try:
-        from vint_adapt.registry import get_adapter
-
-        return get_adapter("gps")(token_dim=token_dim)
-    except Exception:  # a local equivalent: latent 3000 + (x, y) -> MLP -> token
-        class LocalGPS(torch.nn.Module):
-            feature_dim = token_dim
-
-            def __init__(self) -> None:
-                super().__init__()
-                self.latent = torch.nn.Parameter(torch.randn(3000))
-                self.mlp = torch.nn.Sequential(
-                    torch.nn.Linear(3002, token_dim), torch.nn.ReLU(), torch.nn.Linear(token_dim, token_dim)
-                )
-
-            def forward(self, obs, goal):
-                return self.mlp(torch.cat([self.latent.expand(goal.shape[0], -1), goal], -1))
-
-        return LocalGPS()
+    """The registered GPS goal adapter at ViNT's token size."""
+    return get_adapter("gps")(token_dim=token_dim)
 
 
 def loss_of(dist: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
@@ -100,14 +86,14 @@ def make_step(model, batch_fn, forward, device, autocast_dtype=None, optimized=T
     return step
 
 
-def image_batch(device, context=5):
+def image_batch(device, batch, context=5):
     def fn():
         g = torch.Generator().manual_seed(0)
         return {
-            "obs": torch.randn(BATCH, 3 * (context + 1), H, W, generator=g).to(device),
-            "goal": torch.randn(BATCH, 3, H, W, generator=g).to(device),
-            "feats": torch.randn(BATCH, context + 1, FEATURE, generator=g).abs().to(device),
-            "gps": torch.randn(BATCH, 2, generator=g).to(device),
+            "obs": torch.randn(batch, 3 * (context + 1), H, W, generator=g).to(device),
+            "goal": torch.randn(batch, 3, H, W, generator=g).to(device),
+            "feats": torch.randn(batch, context + 1, FEATURE, generator=g).abs().to(device),
+            "gps": torch.randn(batch, 2, generator=g).to(device),
         }
 
     return fn
@@ -137,11 +123,11 @@ def fwd_image_goal_cached(model, b):
     return model.decode(torch.cat([obs_tokens, goal_token], dim=1))
 
 
-def samples_per_s(result):
-    return BATCH / result["median_s"]
+def samples_per_s(result, batch):
+    return batch / result["median_s"]
 
 
-def bench_training(device, repeats, results, log):
+def bench_training(device, batch, repeats, results, log):
     torch.manual_seed(0)
     base_model = ViNT().to(device)
     rows = {}
@@ -152,11 +138,11 @@ def bench_training(device, repeats, results, log):
     fast_bf16 = optimize_for_speed(copy.deepcopy(base_model))
     bf16_ok = device.type == "cuda" or torch.backends.mkldnn.is_available()
     fns = {
-        "plain": make_step(plain, image_batch(device), fwd_images, device, optimized=False),
-        "optimized": make_step(fast, image_batch(device), fwd_images, device),
+        "plain": make_step(plain, image_batch(device, batch), fwd_images, device, optimized=False),
+        "optimized": make_step(fast, image_batch(device, batch), fwd_images, device),
     }
     if bf16_ok:
-        fns["optimized_bf16_autocast"] = make_step(fast_bf16, image_batch(device), fwd_images, device, torch.bfloat16)
+        fns["optimized_bf16_autocast"] = make_step(fast_bf16, image_batch(device, batch), fwd_images, device, torch.bfloat16)
     log("training: full fine-tune ...")
     r = interleaved_medians(fns, repeats, device=device, settle=1)
     rows["full_finetune"] = r
@@ -170,8 +156,8 @@ def bench_training(device, repeats, results, log):
     log("training: frozen encoder ...")
     rows["frozen_encoder"] = interleaved_medians(
         {
-            "plain": make_step(plain, image_batch(device), fwd_images, device, optimized=False),
-            "optimized_feature_cache": make_step(fast, image_batch(device), fwd_image_goal_cached, device),
+            "plain": make_step(plain, image_batch(device, batch), fwd_images, device, optimized=False),
+            "optimized_feature_cache": make_step(fast, image_batch(device, batch), fwd_image_goal_cached, device),
         },
         repeats, device=device, settle=1,
     )
@@ -189,50 +175,40 @@ def bench_training(device, repeats, results, log):
     log("training: GPS adapter, frozen backbone ...")
     rows["gps_adapter_frozen_backbone"] = interleaved_medians(
         {
-            "plain": make_step(plain, image_batch(device), fwd_gps_images, device, optimized=False),
-            "optimized_feature_cache": make_step(cached, image_batch(device), fwd_gps_cached, device),
+            "plain": make_step(plain, image_batch(device, batch), fwd_gps_images, device, optimized=False),
+            "optimized_feature_cache": make_step(cached, image_batch(device, batch), fwd_gps_cached, device),
         },
         max(repeats, 5), device=device, settle=1,
     )
     # the cached step alone is milliseconds: time it over many steps for a stable figure
-    step = make_step(cached, image_batch(device), fwd_gps_cached, device)
+    step = make_step(cached, image_batch(device, batch), fwd_gps_cached, device)
     many = interleaved_medians({"x": lambda: [step() for _ in range(10)]}, 5, device=device)["x"]
     rows["gps_adapter_frozen_backbone"]["optimized_feature_cache"] = {
         k: (v / 10 if k.endswith("_s") else v) for k, v in many.items()
     }
     del plain, cached
 
-    # --- LoRA
+    # --- LoRA (the MHA fast path is off under peft, as in training)
+    torch.backends.mha.set_fastpath_enabled(False)
     try:
-        from dataclasses import asdict
-
-        from vint_adapt.lora import LoraSettings, apply_lora
-
-        torch.backends.mha.set_fastpath_enabled(False)
         lora_plain = apply_lora(copy.deepcopy(base_model), **asdict(LoraSettings()), verbose=False)
         lora_fast = apply_lora(optimize_for_speed(copy.deepcopy(base_model)), **asdict(LoraSettings()), verbose=False)
         log("training: LoRA ...")
         rows["lora"] = interleaved_medians(
             {
-                "plain": make_step(lora_plain, image_batch(device), fwd_images, device, optimized=False),
-                "optimized": make_step(lora_fast, image_batch(device), fwd_images, device),
+                "plain": make_step(lora_plain, image_batch(device, batch), fwd_images, device, optimized=False),
+                "optimized": make_step(lora_fast, image_batch(device, batch), fwd_images, device),
             },
             repeats, device=device, settle=1,
         )
         del lora_plain, lora_fast
-    except ImportError as exc:
-        rows["lora"] = {"skipped": f"vint_adapt.lora not importable: {exc}"}
-    except Exception as exc:  # report, do not fail the whole benchmark
-        rows["lora"] = {"skipped": f"{type(exc).__name__}: {exc}"}
     finally:
         torch.backends.mha.set_fastpath_enabled(True)
 
-    for name, row in rows.items():
-        if "skipped" in row:
-            continue
+    for row in rows.values():
         for variant in row.values():
-            variant["samples_per_s"] = samples_per_s(variant)
-    results["training_batch16"] = rows
+            variant["samples_per_s"] = samples_per_s(variant, batch)
+    results["training"] = rows
 
 
 def bench_inference(device, repeats, results, log):
@@ -311,11 +287,8 @@ def print_table(results):
     print("\n== machine ==")
     for k, v in results["machine"].items():
         print(f"  {k}: {v}")
-    print("\n== training, batch 16 (samples/s, median) ==")
-    for regime, row in results["training_batch16"].items():
-        if "skipped" in row:
-            print(f"  {regime:30s} skipped: {row['skipped']}")
-            continue
+    print(f"\n== training, batch {results['settings']['batch']} (samples/s, median) ==")
+    for regime, row in results["training"].items():
         base = row["plain"]["samples_per_s"]
         for variant, v in row.items():
             print(f"  {regime:30s} {variant:26s} {v['samples_per_s']:8.1f} samples/s  ({ms(v)}/step)  x{v['samples_per_s'] / base:5.2f}")
@@ -331,6 +304,7 @@ def main() -> None:
     parser.add_argument("--out", default="benchmarks/results/cpu.json")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--batch", type=int, default=DEFAULT_BATCH, help="training batch (GPU throughput: 256)")
     parser.add_argument("--quick", action="store_true", help="3 repeats")
     parser.add_argument("--threads", type=int, default=None, help="torch.set_num_threads (default: torch's)")
     parser.add_argument("--malloc", choices=("keep", "default"), default="keep",
@@ -358,11 +332,11 @@ def main() -> None:
             "matmul_bf16_gflops": matmul_gflops(device, torch.bfloat16),
             "load_average_start": load_average(),
         },
-        "settings": {"batch": BATCH, "image": [H, W], "repeats": repeats, "malloc_keeps_freed_memory": malloc_kept,
+        "settings": {"batch": args.batch, "image": [H, W], "repeats": repeats, "malloc_keeps_freed_memory": malloc_kept,
                      "statistic": "median of interleaved repeats, each after one untimed settling call"},
         "reference_official_cpu": {"training_samples_per_s_batch16": 10.8, "forward_batch1_ms": 48.0},
     }
-    bench_training(device, repeats, results, log)
+    bench_training(device, args.batch, repeats, results, log)
     bench_inference(device, repeats, results, log)
     results["machine"]["load_average_end"] = load_average()
     results["wall_s"] = time.perf_counter() - t0
