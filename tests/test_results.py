@@ -46,7 +46,7 @@ def sweep(workspace: Path, tiny_backbone: Path, tmp_path_factory) -> Path:
     return sweep_dir
 
 
-def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path) -> None:
+def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, tiny_backbone: Path) -> None:
     crashed = tmp_path / "crashed_job"
     (crashed / ".hydra").mkdir(parents=True)  # a job that died before writing summary.json
     (crashed / ".hydra" / "config.yaml").write_text("task: {name: gps_adapt}\n")
@@ -74,7 +74,9 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path) 
     assert labels["gps_adapt"] == ("ViNT (pretrained) + GPS adapter", "ViNT", "position", "gps", "pretrained")
     assert labels["scratch"] == ("Scratch (images)", "Scratch", "image", "image", "scratch")
     assert {r["task"]: r["lr"] for r in rows} == {"gps_adapt": 1e-4, "scratch": 5e-4}  # the recipes' lrs
-    assert all(r["adapter_lr"] is None for r in rows)
+    assert all(r["adapter_lr"] is None and r["colour_jitter"] == 0.0 for r in rows)
+    backbones = {r["task"]: r["backbone"] for r in rows}  # which pretrained checkpoint a row adapted
+    assert backbones["gps_adapt"] == str(tiny_backbone) and backbones["scratch"] is None
     # the in-process API agrees with the CLI's file, and warns about the same folder
     with pytest.warns(JobSkippedWarning, match="crashed_job"):
         direct = collect_rows([sweep, crashed])

@@ -40,15 +40,15 @@ DEFAULT_CSV = Path("results") / "table.csv"
 PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
-    "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "freeze", "lora",
-    "lr", "adapter_lr", "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours",
+    "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze", "lora",
+    "lr", "adapter_lr", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours",
     "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
     "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss", "train_seconds",
     "global_steps", "trainable_params", "total_params",
 )
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
 NUMERIC = {
-    "lr", "adapter_lr", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
+    "lr", "adapter_lr", "colour_jitter", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
     "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
     "total_params",
 }
@@ -189,6 +189,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
+        "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
+        "backbone": _get(cfg, "backbone.checkpoint") if init == "pretrained" else None,
     } if kind == "train" else {}
     row: dict[str, Any] = {
         "job_dir": str(job), "model": _model_of(job, summary, evaluation), "method": method, "family": family,
