@@ -210,3 +210,21 @@ def test_paper_table_and_curves_never_mix_evaluation_towns() -> None:
     assert scratch["Positions success"] == pytest.approx(0.7) and scratch["Positions n"] == 2
     assert paper_table(rows, town="target")[0]["Positions success"] == pytest.approx(0.1)
     assert success_curves(rows)["position"]["Scratch"][0][3] == 2
+
+
+def test_rows_of_different_backbones_are_never_averaged_together() -> None:
+    from vint_adapt.results import success_curves
+
+    def row(family, backbone, success, seed):
+        return {"kind": "train", "family": family, "goal": "position", "data_hours": 0.02, "train_hours": 0.03,
+                "seed": seed, "success": success, "eval_town": "test", "global_steps": 800, "backbone": backbone}
+
+    one = [row("ViNT", "runs/pretrain/model.pt", 0.4, 0), row("ViNT", "runs/pretrain/model.pt", 0.6, 1),
+           row("Scratch", None, 0.7, 0)]
+    assert [r["method"] for r in paper_table(one)] == ["Scratch", "ViNT"]  # one backbone: plain family names
+    rows = one + [row("ViNT", "runs/pretrain_cj/model.pt", 0.9, 0), row("ViNT-FE", "/ckpt/vint.pth", 0.3, 0)]
+    table = {r["method"]: r for r in paper_table(rows)}
+    assert list(table) == ["Scratch", "ViNT-FE [vint]", "ViNT [pretrain]", "ViNT [pretrain_cj]"]
+    assert table["ViNT [pretrain]"]["Positions success"] == pytest.approx(0.5)
+    assert table["ViNT [pretrain_cj]"]["Positions success"] == pytest.approx(0.9)
+    assert set(success_curves(rows)["position"]) == set(table)

@@ -313,7 +313,26 @@ def _mean(values: Iterable[Any]) -> float | None:
 
 
 def _family_sort_key(family: str) -> tuple:
-    return (FAMILY_ORDER.index(family), "") if family in FAMILY_ORDER else (len(FAMILY_ORDER), family)
+    base, _, tag = family.partition(" [")
+    return (FAMILY_ORDER.index(base), tag) if base in FAMILY_ORDER else (len(FAMILY_ORDER), family)
+
+
+def backbone_tag(backbone: str | None) -> str | None:
+    """A short name of a pretrained checkpoint: its run folder for a ``model.pt``, else the file's stem."""
+    if not backbone:
+        return None
+    path = Path(str(backbone))
+    return path.parent.name if path.name == "model.pt" and path.parent.name else path.stem
+
+
+def _family_keys(rows: Sequence[dict[str, Any]]) -> dict[int, str]:
+    """Each row's method family, suffixed ``[<backbone tag>]`` when the rows adapt more than one backbone,
+    so tables and curves never average over different pretrained checkpoints."""
+    tags = {backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}
+    if len(tags) <= 1:
+        return {id(r): r["family"] for r in rows}
+    return {id(r): f"{r['family']} [{backbone_tag(r['backbone'])}]" if r.get("backbone") else r["family"]
+            for r in rows}
 
 
 def evaluation_town(rows: Sequence[dict[str, Any]]) -> str | None:
@@ -333,7 +352,8 @@ def _evaluated_in(rows: Sequence[dict[str, Any]], town: str | None) -> list[dict
 def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list[dict[str, Any]]:
     """The paper's adaptation table: one row per method family, columns :data:`PAPER_COLUMNS`.
 
-    Only evaluations in ``town`` count (default: the town most jobs were evaluated in).
+    Only evaluations in ``town`` count (default: the town most jobs were evaluated in). When the rows adapt
+    more than one pretrained backbone, each (family, backbone) is a row of its own, e.g. ``ViNT [pretrain]``.
 
     Each cell is the mean over the evaluated jobs of that family and goal modality **at the largest data
     size** the family was trained with for that modality, and among those at the largest training budget
@@ -342,9 +362,11 @@ def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list
     ``<column> n`` the number of jobs averaged. Families without any evaluated job are left out.
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
-    for row in _evaluated_in(rows, town):
+    evaluated = _evaluated_in(rows, town)
+    family_of = _family_keys(evaluated)
+    for row in evaluated:
         if row.get("goal") in GOAL_LABELS:
-            groups[(row["family"], row["goal"])].append(row)
+            groups[(family_of[id(row)], row["goal"])].append(row)
     table: dict[str, dict[str, Any]] = {}
     for (family, goal), members in groups.items():
         sizes = [data_size(r) for r in members if data_size(r) is not None]
@@ -384,10 +406,12 @@ def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
     """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of the jobs
     evaluated in ``town`` (default: the town most jobs were evaluated in)."""
     points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
-    for row in _evaluated_in(rows, town):
+    evaluated = _evaluated_in(rows, town)
+    family_of = _family_keys(evaluated)
+    for row in evaluated:
         size = data_size(row)
         if size is not None:
-            points[row.get("goal") or "?"][row["family"]][float(size)].append(float(row["success"]))
+            points[row.get("goal") or "?"][family_of[id(row)]][float(size)].append(float(row["success"]))
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
         curves[goal] = {}
