@@ -62,3 +62,20 @@ done
 
 mkdir -p results
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" --out results/table.csv --plot --notebook
+
+# session 4: a backbone pretrained with colour augmentation (data.colour_jitter=1.0; otherwise the same
+# pretraining), then the same adaptation recipes on it (50-episode evaluations in the test town), and the
+# two pretrained backbones driven zero-shot with image goals in the test town (30 episodes)
+S4="${STUDY4_DIR:-outputs/study4}"
+"$PY" -m vint_adapt task=pretrain data.pool_hours=0.2 trainer.max_epochs=6 data.colour_jitter=1.0 logger.wandb=false \
+    trainer.enable_progress_bar=false hydra.run.dir="$S4/pretrain_cj"
+BJ="$S4/pretrain_cj/model.pt"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/gps_frozen_cj_s$seed"
+    "$PY" -m vint_adapt task=gps_adapt optim.lr=5e-4 data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/gps_adapt_cj_lr5e-4_s$seed"
+done
+"$PY" -m vint_adapt task=command_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/command_frozen_cj_s0"
+"$PY" -m vint_adapt task=frozen_encoder data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/frozen_encoder_cj_s0"
+"$PY" -m vint_adapt task=evaluate checkpoint="$BJ" env=test eval.episodes=30 logger.wandb=false hydra.run.dir="$S4/eval/pretrain_cj_image"
+"$PY" -m vint_adapt task=evaluate checkpoint="$B" env=test eval.episodes=30 logger.wandb=false hydra.run.dir="$S4/eval/pretrain_plain_image"
+"$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" --out results/table.csv --plot --notebook

@@ -77,6 +77,8 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, 
     assert all(r["adapter_lr"] is None and r["colour_jitter"] == 0.0 for r in rows)
     backbones = {r["task"]: r["backbone"] for r in rows}  # which pretrained checkpoint a row adapted
     assert backbones["gps_adapt"] == str(tiny_backbone) and backbones["scratch"] is None
+    (pretraining,) = collect_rows([tiny_backbone.parent])  # a pretraining row's backbone is the one it made
+    assert pretraining["family"] == "Pretraining" and pretraining["backbone"] == str(tiny_backbone.resolve())
     # the in-process API agrees with the CLI's file, and warns about the same folder
     with pytest.warns(JobSkippedWarning, match="crashed_job"):
         direct = collect_rows([sweep, crashed])

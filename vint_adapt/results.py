@@ -190,10 +190,13 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
-        "backbone": _get(cfg, "backbone.checkpoint") if init == "pretrained" else None,
     } if kind == "train" else {}
+    model = _model_of(job, summary, evaluation)
+    if kind == "train":  # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
+        data["backbone"] = model if family == "Pretraining" else (
+            _get(cfg, "backbone.checkpoint") if init == "pretrained" else None)
     row: dict[str, Any] = {
-        "job_dir": str(job), "model": _model_of(job, summary, evaluation), "method": method, "family": family,
+        "job_dir": str(job), "model": model, "method": method, "family": family,
         "kind": kind, "task": task, "goal": goal, "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
