@@ -230,3 +230,7 @@ def test_rows_of_different_backbones_are_never_averaged_together() -> None:
     assert table["ViNT [pretrain]"]["Positions success"] == pytest.approx(0.5)
     assert table["ViNT [pretrain_cj]"]["Positions success"] == pytest.approx(0.9)
     assert set(success_curves(rows)["position"]) == set(table)
+    zero_shot = {**row("Pretraining", "runs/pretrain_cj/model.pt", 0.3, 0), "goal": "image", "data_hours": None,
+                 "train_hours": 0.55}
+    assert "Pretraining" in paper_table([*rows, zero_shot])[-1]["method"]  # listed in the table ...
+    assert "image" not in success_curves([*rows, zero_shot])  # ... but no point on a target-data curve

@@ -407,13 +407,14 @@ def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None
 def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
                    ) -> dict[str, dict[str, list[tuple[float, float, float, int]]]]:
     """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of the jobs
-    evaluated in ``town`` (default: the town most jobs were evaluated in)."""
+    evaluated in ``town`` (default: the town most jobs were evaluated in). Pretraining rows are left out:
+    they used no target-town data, so they are no point on a curve over it (the paper table lists them)."""
     points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     evaluated = _evaluated_in(rows, town)
     family_of = _family_keys(evaluated)
     for row in evaluated:
         size = data_size(row)
-        if size is not None:
+        if size is not None and row["family"] != "Pretraining":
             points[row.get("goal") or "?"][family_of[id(row)]][float(size)].append(float(row["success"]))
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
