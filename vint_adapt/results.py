@@ -40,17 +40,17 @@ DEFAULT_CSV = Path("results") / "table.csv"
 PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
-    "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze", "lora",
-    "lr", "adapter_lr", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours",
-    "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
+    "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
+    "lora", "lr", "adapter_lr", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours",
+    "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
     "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss", "train_seconds",
     "global_steps", "trainable_params", "total_params",
 )
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
 NUMERIC = {
-    "lr", "adapter_lr", "colour_jitter", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed",
-    "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
-    "total_params",
+    "lr", "adapter_lr", "colour_jitter", "data_hours", "data_fraction", "pool_hours", "train_hours",
+    "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps",
+    "trainable_params", "total_params",
 }
 INTEGER = {"train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
 
@@ -196,8 +196,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
         data["backbone"] = model if family == "Pretraining" else (
             _get(cfg, "backbone.checkpoint") if init == "pretrained" else None)
     row: dict[str, Any] = {
-        "job_dir": str(job), "model": model, "method": method, "family": family,
-        "kind": kind, "task": task, "goal": goal, "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
+        "job_dir": str(job), "model": model, "method": method, "family": family, "kind": kind, "task": task,
+        "goal": goal, "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
         "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),
@@ -328,14 +328,14 @@ def backbone_tag(backbone: str | None) -> str | None:
     return path.parent.name if path.name == "model.pt" and path.parent.name else path.stem
 
 
-def _family_keys(rows: Sequence[dict[str, Any]]) -> dict[int, str]:
-    """Each row's method family, suffixed ``[<backbone tag>]`` when the rows adapt more than one backbone,
-    so tables and curves never average over different pretrained checkpoints."""
-    tags = {backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}
-    if len(tags) <= 1:
-        return {id(r): r["family"] for r in rows}
-    return {id(r): f"{r['family']} [{backbone_tag(r['backbone'])}]" if r.get("backbone") else r["family"]
-            for r in rows}
+def _several_backbones(rows: Sequence[dict[str, Any]]) -> bool:
+    return len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
+
+
+def _family_key(row: dict[str, Any], tagged: bool) -> str:
+    """A row's method family, suffixed ``[<backbone tag>]`` when ``tagged`` (the rows adapt more than one
+    backbone), so tables and curves never average over different pretrained checkpoints."""
+    return f"{row['family']} [{backbone_tag(row['backbone'])}]" if tagged and row.get("backbone") else row["family"]
 
 
 def evaluation_town(rows: Sequence[dict[str, Any]]) -> str | None:
@@ -366,10 +366,10 @@ def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     evaluated = _evaluated_in(rows, town)
-    family_of = _family_keys(evaluated)
+    tagged = _several_backbones(evaluated)
     for row in evaluated:
         if row.get("goal") in GOAL_LABELS:
-            groups[(family_of[id(row)], row["goal"])].append(row)
+            groups[(_family_key(row, tagged), row["goal"])].append(row)
     table: dict[str, dict[str, Any]] = {}
     for (family, goal), members in groups.items():
         sizes = [data_size(r) for r in members if data_size(r) is not None]
@@ -411,11 +411,11 @@ def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
     they used no target-town data, so they are no point on a curve over it (the paper table lists them)."""
     points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     evaluated = _evaluated_in(rows, town)
-    family_of = _family_keys(evaluated)
+    tagged = _several_backbones(evaluated)
     for row in evaluated:
         size = data_size(row)
         if size is not None and row["family"] != "Pretraining":
-            points[row.get("goal") or "?"][family_of[id(row)]][float(size)].append(float(row["success"]))
+            points[row.get("goal") or "?"][_family_key(row, tagged)][float(size)].append(float(row["success"]))
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
         curves[goal] = {}
