@@ -78,4 +78,14 @@ done
 "$PY" -m vint_adapt task=frozen_encoder data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/frozen_encoder_cj_s0"
 "$PY" -m vint_adapt task=evaluate checkpoint="$BJ" env=test eval.episodes=30 logger.wandb=false hydra.run.dir="$S4/eval/pretrain_cj_image"
 "$PY" -m vint_adapt task=evaluate checkpoint="$B" env=test eval.episodes=30 logger.wandb=false hydra.run.dir="$S4/eval/pretrain_plain_image"
+# seeds 1 and 2 of the routing and image rows (plain backbone) and of their scratch baselines
+for seed in 1 2; do
+    "$PY" -m vint_adapt task=command_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S4/seeds/command_frozen_s$seed"
+    "$PY" -m vint_adapt task=frozen_encoder data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S4/seeds/frozen_encoder_s$seed"
+    "$PY" -m vint_adapt task=scratch task.goal=routing adapter.name=command data.hours=0.02 seed=$seed $COMMON50 hydra.run.dir="$S4/seeds/scratch_command_s$seed"
+    "$PY" -m vint_adapt task=scratch data.hours=0.02 seed=$seed $COMMON50 hydra.run.dir="$S4/seeds/scratch_image_s$seed"
+done
+"$PY" -m vint_adapt task=image_finetune data.hours=0.02 seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S4/image_finetune_cj_s0"
+"$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=0 \
+    ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$BJ" hydra.run.dir="$S4/gps_frozen_cj_4000steps_s0"
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" --out results/table.csv --plot --notebook
