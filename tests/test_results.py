@@ -169,6 +169,10 @@ def test_paper_table_prefers_the_longest_training_at_the_largest_size() -> None:
             for seed, success, steps in ((0, 0.2, 150), (0, 0.6, 800), (1, 0.8, 800))]
     vint = paper_table(rows)[0]
     assert vint["Positions success"] == pytest.approx(0.7) and vint["Positions n"] == 2
+    from vint_adapt.results import success_curves
+
+    ((size, mean, _, n),) = success_curves(rows)["position"]["ViNT"]  # the curves follow the same rule
+    assert (size, n) == (0.02, 2) and mean == pytest.approx(0.7)
 
 
 def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:

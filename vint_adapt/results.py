@@ -338,6 +338,13 @@ def _family_key(row: dict[str, Any], tagged: bool) -> str:
     return f"{row['family']} [{backbone_tag(row['backbone'])}]" if tagged and row.get("backbone") else row["family"]
 
 
+def _longest_budget(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows trained for the most steps (``global_steps``; rows without it are kept): a shorter run at the
+    same data size is another recipe, not a repeat to average."""
+    budgets = [r["global_steps"] for r in rows if r.get("global_steps") is not None]
+    return [r for r in rows if not budgets or r.get("global_steps") in (None, max(budgets))]
+
+
 def evaluation_town(rows: Sequence[dict[str, Any]]) -> str | None:
     """The town most evaluated training jobs were evaluated in (the study's held-out town)."""
     towns = [r.get("eval_town") for r in rows
@@ -375,9 +382,7 @@ def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list
         sizes = [data_size(r) for r in members if data_size(r) is not None]
         largest = max(sizes) if sizes else None
         chosen = [r for r in members if largest is None or data_size(r) == largest]
-        budgets = [r["global_steps"] for r in chosen if r.get("global_steps") is not None]
-        if budgets:
-            chosen = [r for r in chosen if r.get("global_steps") in (None, max(budgets))]
+        chosen = _longest_budget(chosen)
         label = GOAL_LABELS[goal][0]
         entry = table.setdefault(family, {"method": family, **{c: None for c in PAPER_COLUMNS}})
         entry[f"{label} success"] = _mean(r["success"] for r in chosen)
@@ -407,22 +412,23 @@ def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None
 def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
                    ) -> dict[str, dict[str, list[tuple[float, float, float, int]]]]:
     """goal -> family -> sorted ``(data size h, mean success, std over seeds, n)`` points of the jobs
-    evaluated in ``town`` (default: the town most jobs were evaluated in). Pretraining rows are left out:
+    evaluated in ``town`` (default: the town most jobs were evaluated in), at each size the longest-trained
+    runs only, as in :func:`paper_table`. Pretraining rows are left out:
     they used no target-town data, so they are no point on a curve over it (the paper table lists them)."""
-    points: dict[str, dict[str, dict[float, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
+    points: dict[str, dict[str, dict[float, list[dict]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     evaluated = _evaluated_in(rows, town)
     tagged = _several_backbones(evaluated)
     for row in evaluated:
         size = data_size(row)
         if size is not None and row["family"] != "Pretraining":
-            points[row.get("goal") or "?"][_family_key(row, tagged)][float(size)].append(float(row["success"]))
+            points[row.get("goal") or "?"][_family_key(row, tagged)][float(size)].append(row)
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
         curves[goal] = {}
         for family, by_size in families.items():
             curve = []
             for size in sorted(by_size):
-                values = by_size[size]
+                values = [float(r["success"]) for r in _longest_budget(by_size[size])]
                 mean = sum(values) / len(values)
                 std = math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))
                 curve.append((size, mean, std, len(values)))
