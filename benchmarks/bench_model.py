@@ -112,15 +112,9 @@ def fwd_gps_cached(model, b):
 
 
 def fwd_image_goal_cached(model, b):
-    # frozen image goal encoder: forward only, on cat(current, goal); obs features from the cache
-    with torch.no_grad():
-        goal_feat = model.goal_encoder(b["obs"][:, -3:], b["goal"])
-    obs_tokens_model = model
-    from vint_adapt.model.feature_cache import encode_observation_features
-
-    obs_tokens = encode_observation_features(obs_tokens_model, b["feats"])
-    goal_token = model.compress_goal_enc(goal_feat).unsqueeze(1)
-    return model.decode(torch.cat([obs_tokens, goal_token], dim=1))
+    # the training path of ViNT-FE: obs features from the cache, the frozen image goal encoder on
+    # cat(current, goal) (no parameter of it needs a gradient, so autograd records none of it)
+    return forward_from_features(model, b["feats"], b["goal"], b["obs"][:, -3:])
 
 
 def samples_per_s(result, batch):
@@ -142,7 +136,8 @@ def bench_training(device, batch, repeats, results, log):
         "optimized": make_step(fast, image_batch(device, batch), fwd_images, device),
     }
     if bf16_ok:
-        fns["optimized_bf16_autocast"] = make_step(fast_bf16, image_batch(device, batch), fwd_images, device, torch.bfloat16)
+        fns["optimized_bf16_autocast"] = make_step(
+            fast_bf16, image_batch(device, batch), fwd_images, device, torch.bfloat16)
     log("training: full fine-tune ...")
     r = interleaved_medians(fns, repeats, device=device, settle=1)
     rows["full_finetune"] = r
