@@ -118,6 +118,20 @@ def test_bf16_mixed_whole_model_run_with_adapter_lr(workspace: Path, tiny_backbo
     assert not _same(_state(base, "obs_encoder."), _state(tuned, "obs_encoder."))  # the whole model trained
 
 
+def test_warmup_counts_the_loaders_batches_when_max_steps_ends_the_run(workspace: Path, tiny_backbone: Path) -> None:
+    """warmup_epochs is in epochs of the real loader, also when max_steps stops a run long before max_epochs."""
+    run_dir = workspace / "gps_warmup_max_steps"
+    tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
+    run_cli("task=gps_adapt", "task.freeze=[backbone]", *tiny, "trainer.max_epochs=1000", "trainer.max_steps=6",
+            "trainer.limit_train_batches=3", "optim.warmup_epochs=1", "optim.lr=1e-3",
+            f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+            f"hydra.run.dir={run_dir}", cwd=workspace)
+    rows = [r for r in csv.DictReader(open(run_dir / "csv" / "metrics.csv")) if r.get("lr-AdamW")]
+    lrs = {int(r["step"]): float(r["lr-AdamW"]) for r in rows}
+    # one epoch = 3 batches: lr 0, 1/3, 2/3 of the peak, then the peak and a cosine decay over the last 3 steps
+    assert [round(lrs[s] / 1e-3, 3) for s in range(6)] == [0.0, 0.333, 0.667, 1.0, 0.75, 0.25]
+
+
 def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backbone: Path) -> None:
     tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
     common = [*tiny, "trainer.max_epochs=3", "trainer.limit_train_batches=3",

@@ -11,7 +11,7 @@ from typing import Any
 
 import lightning.pytorch as pl
 import torch
-from lightning.pytorch.callbacks import ModelCheckpoint
+from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger
 from omegaconf import DictConfig, OmegaConf
 
@@ -143,7 +143,8 @@ def frozen_obs_features(
 
 
 def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint]:
-    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging and best/last checkpoints.
+    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging, lr logging and best/last
+    checkpoints.
 
     "best" is by validation loss, or by the training loss when the data has no test split.
     """
@@ -160,7 +161,8 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
             name=f"{cfg.task.name}-{run_dir.name}", config=OmegaConf.to_container(cfg, resolve=True),
         ))
     trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items() if v is not None}
-    trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=[checkpoint], **trainer_kwargs)
+    callbacks = [checkpoint, LearningRateMonitor(logging_interval="step")]  # the lr of each group, every logged step
+    trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=callbacks, **trainer_kwargs)
     return trainer, checkpoint
 
 

@@ -215,7 +215,9 @@ class ViNTModule(pl.LightningModule):
         if self.schedule == "constant":
             return optimizer
         total = max(1, int(self.trainer.estimated_stepping_batches))
-        steps_per_epoch = max(1, math.ceil(total / max(1, self.trainer.max_epochs or 1)))
+        # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
+        # stops the run first (800 steps "of" 1000 epochs made every warmup 0 steps)
+        steps_per_epoch = max(1, math.ceil(self.trainer.num_training_batches / self.trainer.accumulate_grad_batches))
         warmup = int(round(self.warmup_epochs * steps_per_epoch))
         warmup = min(warmup, total // 2)  # short runs still reach the peak LR
         scheduler = torch.optim.lr_scheduler.LambdaLR(
