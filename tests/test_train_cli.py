@@ -19,6 +19,7 @@ from tests.conftest import TINY, run_cli
 from vint_adapt.training.build import load_model
 
 REGIMES = ["image_finetune", "frozen_encoder", "scratch", "gps_adapt", "command_adapt"]
+BACKBONE_PREFIXES = ("obs_encoder.", "compress_obs_enc.", "decoder.", "dist_predictor.", "action_predictor.")
 
 
 def _state(model: torch.nn.Module, prefix: str) -> dict[str, torch.Tensor]:
@@ -92,7 +93,7 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     run_cli("task=gps_adapt", "task.freeze=[backbone]", *TINY, f"backbone.checkpoint={tiny_backbone}",
             f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
     base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
-    for prefix in ("obs_encoder.", "compress_obs_enc.", "decoder.", "dist_predictor.", "action_predictor."):
+    for prefix in BACKBONE_PREFIXES:
         assert _same(_state(base, prefix), _state(tuned, prefix)), prefix
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["trainable_params"] == sum(p.numel() for p in tuned.goal_encoder.parameters())
@@ -102,6 +103,42 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     assert all(k.startswith("goal_encoder.") for k in partial["state_dict"])
     rebuilt = load_model(run_dir / "trained_parts.pt")
     assert _same(rebuilt.state_dict(), tuned.state_dict())
+
+
+def test_adapter_only_steps_train_the_adapter_as_on_a_frozen_backbone_then_everything(
+    workspace: Path, tiny_backbone: Path
+) -> None:
+    """optim.adapter_only_steps=2: the first 2 steps are exactly a frozen-backbone run's, then all parts train."""
+    tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
+    common = ["task=gps_adapt", *tiny, "trainer.max_epochs=2", "trainer.limit_train_batches=2",
+              "optim.schedule=constant", "data.feature_cache=false", f"backbone.checkpoint={tiny_backbone}",
+              f"paths.cache_dir={workspace / '.cache'}"]
+    runs = {
+        "frozen": ["task.freeze=[backbone]", "trainer.max_steps=2"],
+        "held": ["optim.adapter_only_steps=2", "trainer.max_steps=2"],
+        "released": ["optim.adapter_only_steps=2", "trainer.max_steps=4"],
+    }
+    models = {}
+    for name, overrides in runs.items():
+        run_dir = workspace / f"adapter_only_steps_{name}"
+        run_cli(*common, *overrides, f"hydra.run.dir={run_dir}", cwd=workspace)
+        models[name] = load_model(run_dir / "model.pt")
+    base = load_model(tiny_backbone)
+    for prefix in BACKBONE_PREFIXES:  # held back: not a bit of the backbone (BN statistics included) moved
+        assert _same(_state(base, prefix), _state(models["held"], prefix)), prefix
+    frozen, held = _state(models["frozen"], "goal_encoder."), _state(models["held"], "goal_encoder.")
+    assert frozen.keys() == held.keys() and all(torch.allclose(frozen[k], held[k], atol=1e-6) for k in frozen)
+    assert not _same(_state(base, "goal_encoder."), held)
+    for prefix in BACKBONE_PREFIXES:  # released after step 2: every part trains
+        assert not _same(_state(base, prefix), _state(models["released"], prefix)), prefix
+
+
+def test_negative_adapter_only_steps_is_a_clear_error(workspace: Path, tiny_backbone: Path) -> None:
+    proc = run_cli("task=gps_adapt", "optim.adapter_only_steps=-1", *TINY, f"backbone.checkpoint={tiny_backbone}",
+                   f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={workspace / 'adapter_only_negative'}",
+                   cwd=workspace, check=False)
+    assert proc.returncode != 0
+    assert "optim.adapter_only_steps must be >= 0, got -1" in proc.stderr + proc.stdout
 
 
 def test_bf16_mixed_whole_model_run_with_adapter_lr(workspace: Path, tiny_backbone: Path) -> None:

@@ -88,6 +88,10 @@ class OptimConfig:
     # initialised adapter on a pretrained model learns slowly at the backbone's fine-tuning lr; null = lr
     adapter_lr: Optional[float] = None
     bn_calibration_batches: int = 32  # training batches that refill the trained BNs' statistics (0 = off)
+    # the first N steps train only the goal adapter (the rest held as if frozen: no gradient, eval mode), then
+    # everything trainable: linear probing then fine-tuning, so a fresh adapter's early, random gradients
+    # never reach the pretrained weights (0 = off)
+    adapter_only_steps: int = 0
 
 
 @dataclass

@@ -254,6 +254,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
         seed=cfg.seed, frame_features=features, bn_calibration_batches=cfg.optim.bn_calibration_batches,
         adapter_lr=cfg.optim.adapter_lr, colour_jitter=cfg.data.colour_jitter,
+        adapter_only_steps=cfg.optim.adapter_only_steps,
     )
     n_trainable, n_total = count_parameters(model)
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

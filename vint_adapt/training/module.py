@@ -80,6 +80,7 @@ class ViNTModule(pl.LightningModule):
         bn_calibration_batches: int = 32,
         adapter_lr: float | None = None,
         colour_jitter: float = 0.0,
+        adapter_only_steps: int = 0,
     ) -> None:
         super().__init__()
         self.model = model
@@ -97,6 +98,10 @@ class ViNTModule(pl.LightningModule):
                 "augment through the frozen encoder, or data.colour_jitter=0"
             )
         self.colour_jitter = check_strength(colour_jitter)
+        if int(adapter_only_steps) < 0:
+            raise ValueError(f"optim.adapter_only_steps must be >= 0, got {adapter_only_steps}")
+        self.adapter_only_steps = int(adapter_only_steps)
+        self._held: list[nn.Parameter] = []  # trainable non-adapter parameters held back while adapter-only
         self.alpha = alpha
         self.seed = seed
         self.bn_calibration_batches = int(bn_calibration_batches)
@@ -112,13 +117,35 @@ class ViNTModule(pl.LightningModule):
         return self
 
     def on_fit_start(self) -> None:
-        """Find the frozen parts once: freezing does not change during a fit."""
+        """Find the frozen parts (and, with ``adapter_only_steps``, the parameters held back at first)."""
+        if self.adapter_only_steps:
+            named = [(n, p) for n, p in self.model.named_parameters() if p.requires_grad]
+            self._held = [p for n, p in named if not is_adapter_parameter(n)]
+            if len(self._held) == len(named):
+                raise ValueError("optim.adapter_only_steps needs a trainable goal adapter (goal_encoder / "
+                                 "compress_goal_enc), but none of its parameters train")
+            if self.trainer.world_size > 1:  # DDP fixes the parameters it reduces when it wraps the model
+                raise ValueError("optim.adapter_only_steps changes which parameters train during the fit, which "
+                                 "DDP does not allow; run it on one device or use task.freeze=[backbone]")
         self._frozen = frozen_submodules(self.model)
+
+    def _hold_back(self, held: bool) -> None:
+        """Hold the non-adapter parameters (no gradient, eval mode, as if frozen) or release them."""
+        if not self._held or self._held[0].requires_grad != held:
+            return
+        for param in self._held:
+            param.requires_grad_(not held)
+        self._frozen = frozen_submodules(self.model)
+        set_train_mode(self.model, self.training, self._frozen)
 
     def on_train_batch_start(self, batch: Any, batch_idx: int) -> None:
         """Seed this step's randomness (dropout) from (seed, step) alone, so a resumed run repeats it, and
-        re-assert eval mode of frozen parts (Lightning restores saved module modes after validation)."""
+        re-assert eval mode of frozen parts (Lightning restores saved module modes after validation).
+
+        Also the adapter-only phase: held back for steps ``< adapter_only_steps``, released after.
+        """
         torch.manual_seed(self.seed * 1_000_003 + self.global_step)
+        self._hold_back(self.global_step < self.adapter_only_steps)
         for module in self._frozen:
             module.eval()
 
