@@ -144,6 +144,14 @@ def test_method_labels(init, freeze, lora, goal, adapter, family, method) -> Non
     assert method_label(family, goal, adapter) == method
 
 
+def test_adapter_first_whole_model_runs_are_their_own_family() -> None:
+    assert method_family("pretrained", [], False, "gps_adapt", adapter_only_steps=400) == "ViNT (adapter first)"
+    assert method_label("ViNT (adapter first)", "position", "gps") == "ViNT (adapter first) + GPS adapter"
+    # on a frozen backbone the adapter trains alone anyway: still that family
+    assert method_family("pretrained", ["backbone"], False, "gps_adapt", adapter_only_steps=400) == \
+        "ViNT (frozen backbone)"
+
+
 def test_paper_table_takes_the_largest_data_size_and_averages_seeds() -> None:
     def row(family, goal, hours, seed, success, in_lane=None):
         return {"kind": "train", "family": family, "goal": goal, "data_hours": hours, "train_hours": hours,

@@ -41,18 +41,18 @@ PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
     "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss", "train_seconds",
     "global_steps", "trainable_params", "total_params",
 )
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
 NUMERIC = {
-    "lr", "adapter_lr", "colour_jitter", "data_hours", "data_fraction", "pool_hours", "train_hours",
-    "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps",
+    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
+    "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps",
     "trainable_params", "total_params",
 }
-INTEGER = {"train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
+INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
 
 # goal modality (task-spec name) -> (column label of the paper table, short label in method names)
 GOAL_LABELS = {"image": ("Images", "images"), "position": ("Positions", "GPS"), "routing": ("Routing", "routing")}
@@ -113,8 +113,13 @@ def _get(tree: dict[str, Any], dotted: str, default: Any = None) -> Any:
 
 
 # ------------------------------------------------------------------------------------------------ labels
-def method_family(init: str | None, freeze: Sequence[str], lora: bool, task: str | None = None) -> str:
-    """The paper-table row of a job: Scratch, ViNT-FE, ViNT, ViNT + LoRA, ViNT (frozen backbone), ..."""
+def method_family(init: str | None, freeze: Sequence[str], lora: bool, task: str | None = None,
+                  adapter_only_steps: int = 0) -> str:
+    """The paper-table row of a job: Scratch, ViNT-FE, ViNT, ViNT + LoRA, ViNT (frozen backbone), ...
+
+    A whole-model run that trained its goal adapter alone first (``optim.adapter_only_steps``) is
+    ``ViNT (adapter first)``.
+    """
     if task == "pretrain":
         return "Pretraining"
     if init == "scratch":
@@ -128,7 +133,7 @@ def method_family(init: str | None, freeze: Sequence[str], lora: bool, task: str
         return "ViNT-FE"
     if frozen:
         return "ViNT (frozen " + "+".join(sorted(frozen)) + ")"
-    return "ViNT"
+    return "ViNT (adapter first)" if adapter_only_steps else "ViNT"
 
 
 def method_label(family: str, goal: str | None, adapter: str | None) -> str:
@@ -170,7 +175,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         freeze = list(summary.get("freeze") or [])
         lora = bool(summary.get("lora"))
         init = _get(cfg, "task.init")
-        family = method_family(init, freeze, lora, task)
+        family = method_family(init, freeze, lora, task, _get(cfg, "optim.adapter_only_steps", 0) or 0)
         method = method_label(family, goal, adapter)
     else:  # task=evaluate: a sanity policy or a trained checkpoint
         trained = _training_row_of(evaluation.get("checkpoint"))
@@ -188,7 +193,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "train_env": "+".join(map(str, towns)) if towns else (env.get("name") if isinstance(env, dict) else env),
         "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
-        "adapter_lr": _get(cfg, "optim.adapter_lr"),
+        "adapter_lr": _get(cfg, "optim.adapter_lr"), "adapter_only_steps": _get(cfg, "optim.adapter_only_steps", 0),
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)
