@@ -89,3 +89,25 @@ done
 "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=0 \
     ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$BJ" hydra.run.dir="$S4/gps_frozen_cj_4000steps_s0"
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" --out results/table.csv --plot --notebook
+
+# session 5: the GPS adapter on the frozen plain backbone at lr 3e-3 (800 steps) and seed 2 of its 4,000-step
+# row; linear probing then fine-tuning (optim.adapter_only_steps) of the whole model; GPS goals with 1 and 4
+# target trajectories (data.hours=0.01 / 0.06) for scratch and the frozen-backbone adapter. From this session
+# on, optim.warmup_epochs counts the loader's batches (earlier 800-step runs had 0 warmup steps, now ~10).
+S5="${STUDY5_DIR:-outputs/study5}"
+FROZEN3="task=gps_adapt task.freeze=[backbone] optim.lr=3e-3 backbone.checkpoint=$B"
+SCRATCH_GPS="task=scratch task.goal=position adapter.name=gps"
+LPFT="task=gps_adapt optim.lr=2e-4 optim.adapter_lr=3e-3 optim.adapter_only_steps=400 data.hours=0.02"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt $FROZEN3 data.hours=0.02 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_s$seed"
+done
+"$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=2 \
+    ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$B" hydra.run.dir="$S5/gps_frozen_4000steps_s2"
+"$PY" -m vint_adapt $LPFT seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S5/gps_lpft_s0"
+"$PY" -m vint_adapt $LPFT seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S5/gps_lpft_cj_s0"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.01 seed=$seed $COMMON50 hydra.run.dir="$S5/scratch_gps_1traj_s$seed"
+    "$PY" -m vint_adapt $FROZEN3 data.hours=0.01 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_1traj_s$seed"
+    "$PY" -m vint_adapt $FROZEN3 data.hours=0.06 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_4traj_s$seed"
+done
+"$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" "$S5" --out results/table.csv --plot --notebook

@@ -226,6 +226,30 @@ def test_paper_table_and_curves_never_mix_evaluation_towns() -> None:
     assert success_curves(rows)["position"]["Scratch"][0][3] == 2
 
 
+def test_recipes_of_one_family_are_kept_apart_only_where_a_family_has_several() -> None:
+    from vint_adapt.results import recipe_tag, success_curves
+
+    def row(family, lr, success, seed, adapter_lr=None, hours=0.02):
+        return {"kind": "train", "family": family, "goal": "position", "data_hours": hours, "train_hours": hours,
+                "seed": seed, "success": success, "eval_town": "test", "global_steps": 800,
+                "backbone": "runs/pretrain/model.pt" if family != "Scratch" else None, "lr": lr,
+                "adapter_lr": adapter_lr, "colour_jitter": 0.0}
+
+    rows = [row("ViNT (frozen backbone)", 1e-3, 0.4, 0), row("ViNT (frozen backbone)", 1e-3, 0.6, 1),
+            row("ViNT (frozen backbone)", 3e-3, 0.8, 0), row("ViNT (frozen backbone)", 3e-3, 0.9, 0, hours=0.01),
+            row("Scratch", 5e-4, 0.7, 0), row("Scratch", 5e-4, 0.5, 1), row("ViNT", 1e-4, 0.3, 0, adapter_lr=1e-3)]
+    table = {r["method"]: r for r in paper_table(rows)}
+    assert list(table) == ["Scratch", "ViNT", "ViNT (frozen backbone) [lr 1e-3]", "ViNT (frozen backbone) [lr 3e-3]"]
+    assert table["Scratch"]["Positions success"] == pytest.approx(0.6)  # one recipe: no tag, seeds averaged
+    assert table["ViNT (frozen backbone) [lr 1e-3]"]["Positions success"] == pytest.approx(0.5)
+    assert table["ViNT (frozen backbone) [lr 3e-3]"]["Positions success"] == pytest.approx(0.8)
+    curves = success_curves(rows)["position"]
+    assert curves["ViNT (frozen backbone) [lr 3e-3]"] == [(0.01, 0.9, 0.0, 1), (0.02, 0.8, 0.0, 1)]
+    assert recipe_tag(rows[-1]) == "lr 1e-4, adapter lr 1e-3"
+    assert recipe_tag({"lr": 2.5e-4, "colour_jitter": 0.5}) == "lr 2.5e-4, jitter 0.5"
+    assert recipe_tag({"lr": None}) is None
+
+
 def test_rows_of_different_backbones_are_never_averaged_together() -> None:
     from vint_adapt.results import success_curves
 

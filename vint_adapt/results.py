@@ -32,7 +32,7 @@ import sys
 import warnings
 from collections import defaultdict
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 REPO = Path(__file__).resolve().parent.parent
 NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
@@ -333,14 +333,45 @@ def backbone_tag(backbone: str | None) -> str | None:
     return path.parent.name if path.name == "model.pt" and path.parent.name else path.stem
 
 
-def _several_backbones(rows: Sequence[dict[str, Any]]) -> bool:
-    return len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
+def _short_number(value: float) -> str:
+    """``5e-4`` for 0.0005, ``2.5e-4`` for 0.00025, ``0.5`` for 0.5: how recipes write their numbers."""
+    if value == 0 or 1e-2 <= abs(float(value)) < 1e3:
+        return f"{float(value):g}"
+    mantissa, exponent = f"{float(value):.1e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
-def _family_key(row: dict[str, Any], tagged: bool) -> str:
-    """A row's method family, suffixed ``[<backbone tag>]`` when ``tagged`` (the rows adapt more than one
-    backbone), so tables and curves never average over different pretrained checkpoints."""
-    return f"{row['family']} [{backbone_tag(row['backbone'])}]" if tagged and row.get("backbone") else row["family"]
+def recipe_tag(row: dict[str, Any]) -> str | None:
+    """A row's adaptation recipe in short: ``"lr 3e-3"``, ``"lr 1e-4, adapter lr 1e-3"``, ``"..., jitter 0.5"``."""
+    if row.get("lr") is None:
+        return None
+    parts = [f"lr {_short_number(row['lr'])}"]
+    if row.get("adapter_lr") is not None and row["adapter_lr"] != row["lr"]:
+        parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
+    if row.get("colour_jitter"):
+        parts.append(f"jitter {_short_number(row['colour_jitter'])}")
+    return ", ".join(parts)
+
+
+def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], str]:
+    """How tables and curves name a row's method family, so that they never average different set-ups.
+
+    The family alone where that is unambiguous, else tagged: ``ViNT [pretrain]`` when ``rows`` adapt more than
+    one pretrained backbone, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
+    than one :func:`recipe_tag`, both as ``[pretrain, lr 3e-3]``.
+    """
+    several_backbones = len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
+    recipes: dict[tuple[str, str | None], set[str | None]] = defaultdict(set)
+    for row in rows:
+        recipes[(row["family"], backbone_tag(row.get("backbone")))].add(recipe_tag(row))
+
+    def key(row: dict[str, Any]) -> str:
+        tags = [backbone_tag(row["backbone"])] if several_backbones and row.get("backbone") else []
+        if len(recipes[(row["family"], backbone_tag(row.get("backbone")))]) > 1 and recipe_tag(row):
+            tags.append(recipe_tag(row))
+        return f"{row['family']} [{', '.join(tags)}]" if tags else row["family"]
+
+    return key
 
 
 def _longest_budget(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -367,8 +398,9 @@ def _evaluated_in(rows: Sequence[dict[str, Any]], town: str | None) -> list[dict
 def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list[dict[str, Any]]:
     """The paper's adaptation table: one row per method family, columns :data:`PAPER_COLUMNS`.
 
-    Only evaluations in ``town`` count (default: the town most jobs were evaluated in). When the rows adapt
-    more than one pretrained backbone, each (family, backbone) is a row of its own, e.g. ``ViNT [pretrain]``.
+    Only evaluations in ``town`` count (default: the town most jobs were evaluated in). Rows of different
+    backbones or recipes are rows of their own, named by :func:`family_keys` (e.g. ``ViNT [pretrain]``,
+    ``ViNT (frozen backbone) [lr 3e-3]``).
 
     Each cell is the mean over the evaluated jobs of that family and goal modality **at the largest data
     size** the family was trained with for that modality, and among those at the largest training budget
@@ -378,10 +410,10 @@ def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     evaluated = _evaluated_in(rows, town)
-    tagged = _several_backbones(evaluated)
+    family_of = family_keys(evaluated)
     for row in evaluated:
         if row.get("goal") in GOAL_LABELS:
-            groups[(_family_key(row, tagged), row["goal"])].append(row)
+            groups[(family_of(row), row["goal"])].append(row)
     table: dict[str, dict[str, Any]] = {}
     for (family, goal), members in groups.items():
         sizes = [data_size(r) for r in members if data_size(r) is not None]
@@ -422,11 +454,11 @@ def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
     they used no target-town data, so they are no point on a curve over it (the paper table lists them)."""
     points: dict[str, dict[str, dict[float, list[dict]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     evaluated = _evaluated_in(rows, town)
-    tagged = _several_backbones(evaluated)
+    family_of = family_keys(evaluated)
     for row in evaluated:
         size = data_size(row)
         if size is not None and row["family"] != "Pretraining":
-            points[row.get("goal") or "?"][_family_key(row, tagged)][float(size)].append(row)
+            points[row.get("goal") or "?"][family_of(row)][float(size)].append(row)
     curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
     for goal, families in points.items():
         curves[goal] = {}
