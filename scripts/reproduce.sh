@@ -103,11 +103,25 @@ for seed in 0 1 2; do
 done
 "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=2 \
     ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$B" hydra.run.dir="$S5/gps_frozen_4000steps_s2"
-"$PY" -m vint_adapt $LPFT seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S5/gps_lpft_s0"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt $LPFT seed=$seed $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S5/gps_lpft_s$seed"
+done
 "$PY" -m vint_adapt $LPFT seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S5/gps_lpft_cj_s0"
 for seed in 0 1 2; do
     "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.01 seed=$seed $COMMON50 hydra.run.dir="$S5/scratch_gps_1traj_s$seed"
     "$PY" -m vint_adapt $FROZEN3 data.hours=0.01 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_1traj_s$seed"
     "$PY" -m vint_adapt $FROZEN3 data.hours=0.06 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_4traj_s$seed"
+    "$PY" -m vint_adapt task=command_adapt 'task.freeze=[backbone]' optim.lr=3e-3 data.hours=0.02 seed=$seed $COMMON50 \
+        backbone.checkpoint="$B" hydra.run.dir="$S5/command_frozen_lr3e-3_s$seed"
+    "$PY" -m vint_adapt task=frozen_encoder optim.lr=5e-4 data.hours=0.02 seed=$seed $COMMON50 backbone.checkpoint="$B" \
+        hydra.run.dir="$S5/frozen_encoder_lr5e-4_s$seed"
 done
+for seed in 0 1; do
+    "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.06 seed=$seed $COMMON50 hydra.run.dir="$S5/scratch_gps_4traj_s$seed"
+done
+# seeds 3 and 4 at 2 trajectories (scratch: seed 3 only)
+for seed in 3 4; do
+    "$PY" -m vint_adapt $FROZEN3 data.hours=0.02 seed=$seed $COMMON50 hydra.run.dir="$S5/gps_frozen_lr3e-3_s$seed"
+done
+"$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.02 seed=3 $COMMON50 hydra.run.dir="$S5/scratch_gps_s3"
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" "$S5" --out results/table.csv --plot --notebook
