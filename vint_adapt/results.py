@@ -41,18 +41,19 @@ PLOT_NAME = "success_vs_data.png"
 
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction", "pool_hours",
-    "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane", "collision_rate",
-    "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss", "train_seconds",
-    "global_steps", "trainable_params", "total_params",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
+    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane",
+    "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss",
+    "train_seconds", "global_steps", "trainable_params", "total_params",
 )
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
-    "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds", "global_steps",
-    "trainable_params", "total_params",
+    "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
+    "global_steps", "trainable_params", "total_params",
 }
-INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params", "total_params"}
+INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
+           "total_params"}
 
 # goal modality (task-spec name) -> (column label of the paper table, short label in method names)
 GOAL_LABELS = {"image": ("Images", "images"), "position": ("Positions", "GPS"), "routing": ("Routing", "routing")}
@@ -193,7 +194,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "train_env": "+".join(map(str, towns)) if towns else (env.get("name") if isinstance(env, dict) else env),
         "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
-        "adapter_lr": _get(cfg, "optim.adapter_lr"), "adapter_only_steps": _get(cfg, "optim.adapter_only_steps", 0),
+        "adapter_lr": _get(cfg, "optim.adapter_lr"),
+        "adapter_only_steps": _get(cfg, "optim.adapter_only_steps", 0),  # 0 for runs made before the option
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)

@@ -244,7 +244,9 @@ class ViNTModule(pl.LightningModule):
         total = max(1, int(self.trainer.estimated_stepping_batches))
         # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
         # stops the run first (800 steps "of" 1000 epochs made every warmup 0 steps)
-        steps_per_epoch = max(1, math.ceil(self.trainer.num_training_batches / self.trainer.accumulate_grad_batches))
+        batches = self.trainer.num_training_batches
+        steps_per_epoch = max(1, math.ceil(batches / self.trainer.accumulate_grad_batches)
+                              if math.isfinite(batches) else math.ceil(total / max(1, self.trainer.max_epochs or 1)))
         warmup = int(round(self.warmup_epochs * steps_per_epoch))
         warmup = min(warmup, total // 2)  # short runs still reach the peak LR
         scheduler = torch.optim.lr_scheduler.LambdaLR(
