@@ -103,9 +103,10 @@ for seed in 0 1 2; do
 done
 "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02 seed=2 \
     ${COMMON50/trainer.max_steps=800/trainer.max_steps=4000} backbone.checkpoint="$B" hydra.run.dir="$S5/gps_frozen_4000steps_s2"
-for seed in 0 1 2; do
+for seed in 0 1; do
     "$PY" -m vint_adapt $LPFT seed=$seed $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S5/gps_lpft_s$seed"
 done
+"$PY" -m vint_adapt ${LPFT/data.hours=0.02/data.hours=0.06} seed=0 $COMMON50 backbone.checkpoint="$B" hydra.run.dir="$S5/gps_lpft_4traj_s0"
 "$PY" -m vint_adapt $LPFT seed=0 $COMMON50 backbone.checkpoint="$BJ" hydra.run.dir="$S5/gps_lpft_cj_s0"
 for seed in 0 1 2; do
     "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.01 seed=$seed $COMMON50 hydra.run.dir="$S5/scratch_gps_1traj_s$seed"

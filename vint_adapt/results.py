@@ -60,7 +60,7 @@ GOAL_LABELS = {"image": ("Images", "images"), "position": ("Positions", "GPS"), 
 GOAL_TITLES = {"image": "Image goals", "position": "Position (GPS) goals", "routing": "Routing-command goals"}
 ADAPTER_LABELS = {"gps": "GPS adapter", "command": "routing adapter"}
 PAPER_COLUMNS = ("Images success", "Images in-lane", "Positions success", "Routing success")
-FAMILY_ORDER = ("Scratch", "ViNT-FE", "ViNT", "ViNT + LoRA", "ViNT (frozen backbone)")
+FAMILY_ORDER = ("Scratch", "ViNT-FE", "ViNT", "ViNT (adapter first)", "ViNT + LoRA", "ViNT (frozen backbone)")
 
 
 class JobSkippedWarning(UserWarning):
