@@ -485,10 +485,12 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
 
     curves = success_curves(rows)
     goals = [g for g in GOAL_LABELS if g in curves] + sorted(g for g in curves if g not in GOAL_LABELS)
-    fig = Figure(figsize=(4.2 * max(1, len(goals)), 3.6), layout="constrained")
+    entries = max((len(by_family) for by_family in curves.values()), default=0)
+    fig = Figure(figsize=(4.2 * max(1, len(goals)), 3.6 + 0.2 * entries), layout="constrained")  # room for legends
     axes = fig.subplots(1, max(1, len(goals)), squeeze=False)[0]
     families = sorted({f for by_family in curves.values() for f in by_family}, key=_family_sort_key)
-    colors = {f: f"C{i % 10}" for i, f in enumerate(families)}  # one colour per family in every panel
+    # one style per family in every panel: 10 colours, then the same colours with other markers
+    styles = {f: (f"C{i % 10}", "os^D"[i // 10 % 4]) for i, f in enumerate(families)}
     for ax, goal in zip(axes, goals or [None]):
         if goal is None:
             ax.text(0.5, 0.5, "no evaluated jobs", ha="center", va="center", transform=ax.transAxes)
@@ -498,7 +500,8 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
             curve = curves[goal][family]
             xs, ys, errs = [p[0] for p in curve], [p[1] for p in curve], [p[2] for p in curve]
             sizes += xs
-            ax.errorbar(xs, ys, yerr=errs, marker="o", capsize=3, label=family, color=colors[family])
+            color, marker = styles[family]
+            ax.errorbar(xs, ys, yerr=errs, marker=marker, capsize=3, label=family, color=color)
         if sizes and min(sizes) > 0 and max(sizes) / min(sizes) > 10:
             ax.set_xscale("log")
         ax.set_title(GOAL_TITLES.get(goal, f"{goal} goals"))
@@ -506,7 +509,7 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
         ax.set_ylabel("success")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.2))  # below: never over the data
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
