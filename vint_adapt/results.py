@@ -176,7 +176,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
         freeze = list(summary.get("freeze") or [])
         lora = bool(summary.get("lora"))
         init = _get(cfg, "task.init")
-        family = method_family(init, freeze, lora, task, _get(cfg, "optim.adapter_only_steps", 0) or 0)
+        adapter_only_steps = _get(cfg, "optim.adapter_only_steps", 0) or 0  # 0 for runs made before the option
+        family = method_family(init, freeze, lora, task, adapter_only_steps)
         method = method_label(family, goal, adapter)
     else:  # task=evaluate: a sanity policy or a trained checkpoint
         trained = _training_row_of(evaluation.get("checkpoint"))
@@ -195,7 +196,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "data_hours": _get(cfg, "data.hours"), "data_fraction": _get(cfg, "data.fraction"),
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
-        "adapter_only_steps": _get(cfg, "optim.adapter_only_steps", 0),  # 0 for runs made before the option
+        "adapter_only_steps": adapter_only_steps,
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)
@@ -368,9 +369,10 @@ def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], st
         recipes[(row["family"], backbone_tag(row.get("backbone")))].add(recipe_tag(row))
 
     def key(row: dict[str, Any]) -> str:
-        tags = [backbone_tag(row["backbone"])] if several_backbones and row.get("backbone") else []
-        if len(recipes[(row["family"], backbone_tag(row.get("backbone")))]) > 1 and recipe_tag(row):
-            tags.append(recipe_tag(row))
+        backbone, recipe = backbone_tag(row.get("backbone")), recipe_tag(row)
+        tags = [backbone] if several_backbones and backbone else []
+        if recipe and len(recipes[(row["family"], backbone)]) > 1:
+            tags.append(recipe)
         return f"{row['family']} [{', '.join(tags)}]" if tags else row["family"]
 
     return key
