@@ -4,4 +4,5 @@
 # -> closed-loop evaluation in the held-out test town. Extra arguments are Hydra overrides.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
-exec "$VINT_ADAPT_PY" -m vint_adapt task=gps_adapt "$@"
+# the recipe is fixed (chosen on the val town), so the demo evaluates its final model in the held-out test town
+exec "$VINT_ADAPT_PY" -m vint_adapt task=gps_adapt eval.env=test "$@"

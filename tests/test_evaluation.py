@@ -149,7 +149,7 @@ def _check_summary(summary: dict, out: Path, goal: str, town: str, episodes: int
     assert summary["steps_per_s"] > 0
     ends = summary["collision_rate"] + summary["offroad_rate"] + summary["timeout_rate"] + summary["arrival_rate"]
     assert math.isclose(ends, 1.0)  # every episode ends exactly one way
-    for name in ("episodes_csv", "rollout_png", "frames_png", "frames_gif", "summary_json"):
+    for name in ("episodes_csv", "lane_npz", "rollout_png", "frames_png", "frames_gif", "summary_json"):
         assert Path(summary["files"][name]).is_file(), name
         assert Path(summary["files"][name]).parent == out
     with open(out / "episodes.csv", newline="") as handle:
@@ -180,8 +180,8 @@ def test_summary_schema_of_a_sanity_policy(tmp_path):
     assert set(SUMMARY_KEYS) <= set(summary)
     assert summary["policy"] == "oracle" and summary["goal"] == "route" and summary["checkpoint"] is None
     assert json.loads((out / "summary.json").read_text())["success"] == summary["success"]
-    assert {p.name for p in out.iterdir()} == {"summary.json", "episodes.csv", "rollout.png", "frames.png",
-                                               "frames.gif"}
+    assert {p.name for p in out.iterdir()} == {"summary.json", "episodes.csv", "lane_samples.npz", "rollout.png",
+                                               "frames.png", "frames.gif"}
 
 
 def test_missing_checkpoint_is_a_clear_error(tmp_path):

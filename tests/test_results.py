@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -65,9 +66,12 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, 
         assert Path(row["job_dir"]).parent == sweep.resolve()
         assert row["train_hours"] == pytest.approx(summary["train_hours"]) and 0 < row["train_hours"] <= 0.02
         assert row["kind"] == "train" and row["seed"] == 0 and row["global_steps"] == 2
-        assert row["eval_town"] == "test" and row["episodes"] == 1
-        for key in EVAL_METRICS:
-            assert isinstance(row[key], float) and 0.0 <= row[key] <= 1.0, key
+        assert row["eval_town"] == "val" and row["episodes"] == 1  # the default: settings are chosen on val
+        for key in EVAL_METRICS:  # a road piece one short episode never drove has an empty cell
+            value = summary["evaluation"][key]
+            assert row[key] == pytest.approx(value) if not math.isnan(value) else row[key] is None, key
+            if "offset" not in key and row[key] is not None:  # fractions; offsets are signed metres
+                assert 0.0 <= row[key] <= 1.0, key
         assert row["trainable_params"] == summary["trainable_params"] <= row["total_params"]
         assert row["train_seconds"] > 0
     labels = {r["task"]: (r["method"], r["family"], r["goal"], r["adapter"], r["init"]) for r in rows}

@@ -17,7 +17,7 @@ TASK_KINDS = ("train", "collect", "evaluate")
 INIT_CHOICES = ("pretrained", "scratch")
 FREEZE_CHOICES = ("obs_encoder", "goal_encoder", "transformer", "heads", "backbone")
 SCHEDULES = ("cosine", "constant")
-POLICIES = ("checkpoint", "oracle", "straight")
+POLICIES = ("checkpoint", "oracle", "straight", "autopilot")
 
 
 @dataclass
@@ -73,6 +73,9 @@ class DataConfig:
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
     skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
     colour_jitter: float = 0.0  # 0..1: random per-sample colour transform of training frames (data/augment.py)
+    # the camera of every town this run collects, reads and (after training) drives: topdown | forward; null =
+    # each town's own. model.pt records it, and evaluating that model renders any town with it
+    camera: Optional[str] = None
 
 
 @dataclass
@@ -117,11 +120,15 @@ class EvalConfig:
     max_steps: int = 240  # policy steps (4 Hz) before a time-out
     route_length: float = 150.0  # [m] routes are the first lanes of a random route reaching this length
     pictures: bool = True  # rollout.png, frames.png / frames.gif in the eval directory
-    # the town of the evaluation after training (null = the training env); task=evaluate uses env=
-    env: Optional[str] = "test"
+    # the town of the evaluation after training (null = the training env); task=evaluate uses env=. The
+    # validation town by default: settings are chosen there, and a final model meets `test` once, on purpose
+    # (task=evaluate env=test, or eval.env=test)
+    env: Optional[str] = "val"
     traffic: bool = True
     stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
-    goal_horizon_s: float = 1.5  # goal = route point this far ahead at cruise speed
+    goal_horizon_s: float = 1.5  # goal = the route point this many seconds ahead, at eval.goal_pace
+    # route: at the autopilot's speed plan, slower into turns (how training goals were drawn); cruise: at cruise speed
+    goal_pace: str = "route"
     oracle_horizon: int = 5  # waypoints given by policy=oracle / straight
     strip_frames: int = 16  # frames in frames.png / frames.gif (first episode)
     lookahead_min: float = 3.0  # pure pursuit look-ahead [m] = max(lookahead_min, lookahead_time * speed)
@@ -184,7 +191,7 @@ class Config:
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
-    policy: str = "checkpoint"  # task=evaluate: checkpoint | oracle | straight
+    policy: str = "checkpoint"  # task=evaluate: checkpoint | oracle | straight | autopilot
     seed: int = 0
 
 
@@ -201,10 +208,16 @@ def check_choice(value: str, choices: tuple[str, ...], key: str) -> None:
 
 def validate(cfg: Any) -> None:
     """Check the enumerated keys the schema types cannot express."""
+    from vint_adapt.evaluation.goals import GOAL_PACES
+    from vint_adapt.sim.towns import CAMERAS
+
     check_choice(cfg.task.kind, TASK_KINDS, "task.kind")
     check_choice(cfg.task.init, INIT_CHOICES, "task.init")
     check_choice(cfg.optim.schedule, SCHEDULES, "optim.schedule")
     check_choice(cfg.policy, POLICIES, "policy")
+    if cfg.data.camera is not None:
+        check_choice(cfg.data.camera, CAMERAS, "data.camera")
+    check_choice(cfg.eval.goal_pace, GOAL_PACES, "eval.goal_pace")
     for item in cfg.task.freeze:
         check_choice(item, FREEZE_CHOICES, "task.freeze")
     if cfg.data.hours is not None and cfg.data.fraction is not None:

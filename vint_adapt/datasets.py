@@ -14,20 +14,23 @@ from vint_adapt.data.trajectory import Trajectory
 log = logging.getLogger(__name__)
 
 
-def town_dataset_dir(cache_dir: str | Path, town_name: str, hours: float, seed: int) -> Path:
-    """The cache folder of a collected town dataset (one per town, size, seed and collector version)."""
+def town_dataset_dir(cache_dir: str | Path, town: Any, hours: float, seed: int) -> Path:
+    """The cache folder of a collected town dataset: one per town config (its fingerprint, so an edited town or
+    another camera is collected afresh), size, seed and collector version."""
     from vint_adapt.sim.collect import COLLECTOR_VERSION
 
-    return Path(cache_dir) / "datasets" / f"{town_name}_{hours:g}h_seed{seed}_v{COLLECTOR_VERSION}"
+    return Path(cache_dir) / "datasets" / f"{town.name}_{hours:g}h_seed{seed}_v{COLLECTOR_VERSION}_{town.fingerprint()}"
 
 
-def ensure_town_dataset(cache_dir: str | Path, town: Any, hours: float, seed: int, progress: bool = True) -> Path:
-    """Return the town's dataset folder, collecting it first (with a message) when it is not cached."""
+def ensure_town_dataset(cache_dir: str | Path, town: Any, hours: float, seed: int, progress: bool = True,
+                        camera: str | None = None) -> Path:
+    """Return the town's dataset folder (seen through ``camera`` when given), collecting it first (with a
+    message) when it is not cached."""
     from vint_adapt.sim.collect import collect_dataset
     from vint_adapt.sim.towns import resolve_town_config
 
-    town = resolve_town_config(town)
-    root = town_dataset_dir(cache_dir, town.name, hours, seed)
+    town = resolve_town_config(town, camera)
+    root = town_dataset_dir(cache_dir, town, hours, seed)
     if not (root / "train" / "traj_names.txt").is_file():
         log.info("no cached dataset for town '%s' (%g h, seed %d): collecting it into %s", town.name, hours, seed, root)
         print(f"[vint_adapt] collecting {hours:g} h of driving in town '{town.name}' into {root} (cached)")
@@ -71,6 +74,20 @@ def hours_of(trajectories: Sequence[Trajectory]) -> float:
     return float(sum(len(t) / t.fps for t in trajectories) / 3600.0)
 
 
+def run_camera(cfg: Any) -> str | None:
+    """The camera a training run's frames come from: ``data.camera``, else its towns' own (None for a user's
+    ``data.root`` dataset). Towns with different cameras in one run are an error."""
+    from vint_adapt.sim.towns import resolve_town_config
+
+    if cfg.data.root:
+        return cfg.data.camera
+    towns = list(cfg.data.towns) or [OmegaConf.to_container(cfg.env, resolve=True)]
+    cameras = {resolve_town_config(town, cfg.data.camera).camera for town in towns}
+    if len(cameras) > 1:
+        raise ValueError(f"data.towns mix cameras {sorted(cameras)}: set data.camera=<one of them> for the run")
+    return cameras.pop()
+
+
 def load_run_data(cfg: Any) -> tuple[list[Trajectory], list[Trajectory], list[str]]:
     """Train and validation trajectories for a training run, plus the dataset folders they came from."""
     from vint_adapt.data.format import load_dataset
@@ -82,7 +99,8 @@ def load_run_data(cfg: Any) -> tuple[list[Trajectory], list[Trajectory], list[st
     else:
         towns = list(cfg.data.towns) or [OmegaConf.to_container(cfg.env, resolve=True)]
         roots = [
-            ensure_town_dataset(cache, town, cfg.data.pool_hours, cfg.data.collect_seed) for town in towns
+            ensure_town_dataset(cache, town, cfg.data.pool_hours, cfg.data.collect_seed, camera=cfg.data.camera)
+            for town in towns
         ]
     train, val = [], []
     for root in roots:

@@ -34,6 +34,8 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
+from vint_adapt.evaluation.metrics import LANE_KEYS
+
 REPO = Path(__file__).resolve().parent.parent
 NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
 DEFAULT_CSV = Path("results") / "table.csv"
@@ -43,10 +45,13 @@ COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
     "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane",
-    "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "val_total_loss",
-    "train_seconds", "global_steps", "trainable_params", "total_params",
+    "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
+    "lane_kept_rate", *LANE_KEYS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
+    "total_params",
 )
-EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress")
+# the evaluation's figures, as summary.json names them (rows of runs evaluated before a figure existed: empty)
+EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
+                "centre_in_lane", "lane_kept_rate", *LANE_KEYS)
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
@@ -187,7 +192,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
             return trained
         task, goal, adapter, freeze, lora, init = evaluation.get("task"), evaluation.get("goal"), None, [], False, None
         policy = evaluation.get("policy") or _get(cfg, "policy")
-        family = str(policy).capitalize() if policy in ("oracle", "straight") else f"Checkpoint ({task})"
+        family = str(policy).capitalize() if policy in ("oracle", "straight", "autopilot") else f"Checkpoint ({task})"
         method = family
     metrics = summary.get("metrics") or {}
     env, towns = _get(cfg, "env"), _get(cfg, "data.towns") or []

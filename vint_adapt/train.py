@@ -16,7 +16,7 @@ from lightning.pytorch.loggers import CSVLogger
 from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.data.sampling import SamplingConfig
-from vint_adapt.datasets import hours_of, load_run_data
+from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task
 from vint_adapt.training.build import (
@@ -286,7 +286,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         save_lora(trainable, run_dir / "lora_adapter", base_checkpoint=base)
         merged = merge_lora(trainable)
     meta = dict(task=cfg.task.name, goal=cfg.task.goal, waypoint_spacing=cfg.data.waypoint_spacing,
-                metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps))
+                metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps),
+                camera=run_camera(cfg))
     model_path = save_model(run_dir / MODEL_FILE, merged, spec, **meta)
     if base and not cfg.lora.enabled:
         save_trained_parts(run_dir / TRAINED_PARTS_FILE, model, spec, base=base, **meta)

@@ -2,8 +2,11 @@
 
 One :class:`GoalProvider` serves every task spec through :meth:`TaskSpec.eval_goal`:
 
-* goal point = the route point ``horizon_s * cruise_speed`` metres of arc length ahead of the route point
-  closest to the ego (clamped to the route end), with the route heading there;
+* goal point = the route point ``horizon_s`` ahead of the route point closest to the ego (clamped to the route
+  end), with the route heading there. "Ahead" is set by ``pace`` (:data:`GOAL_PACES`): ``route`` — the point
+  the autopilot reaches ``horizon_s`` seconds later at its speed plan (slower into turns), which is how the
+  training goals were drawn (a future frame 1.25-1.75 s ahead); ``cruise`` — ``horizon_s * cruise_speed``
+  metres of arc length, however much the road bends;
 * ``position``: that point in the ego frame, normalised by the task spec;
 * ``routing``: the command the task spec derives from it;
 * ``image`` (or any spec with ``needs_goal_frame = True``): the egocentric frame rendered at that route pose
@@ -26,6 +29,7 @@ from vint_adapt.data.transforms import normalize_frames
 from vint_adapt.tasks.base import GoalContext, TaskSpec
 
 GOAL_HORIZON_S = 1.5
+GOAL_PACES = ("route", "cruise")
 
 
 def needs_goal_frame(spec: TaskSpec) -> bool:
@@ -38,11 +42,10 @@ def needs_goal_frame(spec: TaskSpec) -> bool:
     return isinstance(spec, ImageTask)
 
 
-def route_goal_pose(env: Any, horizon_m: float) -> tuple[np.ndarray, float, np.ndarray, float]:
-    """Goal pose ``horizon_m`` along the route from the ego's projection: (world xy, world yaw, sim xy, sim heading)."""
+def route_goal_pose(env: Any, s: float) -> tuple[np.ndarray, float, np.ndarray, float]:
+    """Goal pose at route arc length ``s`` (clamped to the route): (world xy, world yaw, sim xy, sim heading)."""
     route = env.route
-    s = min(float(env.progress) + float(horizon_m), float(route.length))
-    position_sim, heading_sim = route.pose_at(s)
+    position_sim, heading_sim = route.pose_at(min(float(s), float(route.length)))
     position_world, yaw_world = sim_to_world(position_sim, heading_sim)
     return position_world, float(yaw_world), np.asarray(position_sim), float(heading_sim)
 
@@ -56,17 +59,34 @@ class GoalProvider:
     """
 
     def __init__(self, spec: TaskSpec, normalizer: float, cruise_speed: float,
-                 horizon_s: float = GOAL_HORIZON_S) -> None:
+                 horizon_s: float = GOAL_HORIZON_S, pace: str = "route") -> None:
+        if pace not in GOAL_PACES:
+            raise ValueError(f"eval.goal_pace must be one of {GOAL_PACES}, got '{pace}'")
         self.spec = spec
         self.normalizer = float(normalizer)
+        self.horizon_s, self.pace = float(horizon_s), pace
         self.horizon_m = float(horizon_s) * float(cruise_speed)
         self.render_frame = needs_goal_frame(spec)
         self.last_context: GoalContext | None = None
+        self._pace_of: tuple[Any, np.ndarray] | None = None  # (route, route_pace of it)
+
+    def goal_arc_length(self, env: Any) -> float:
+        """Route arc length of the goal now (module docstring: ``horizon_s`` ahead at the chosen pace)."""
+        if self.pace == "cruise":
+            return float(env.progress) + self.horizon_m
+        from vint_adapt.sim.autopilot import route_pace
+
+        route = env.route
+        if self._pace_of is None or self._pace_of[0] is not route or len(self._pace_of[1]) != len(route.s):
+            self._pace_of = (route, route_pace(route, env.config.cruise_speed, env.config.max_lateral_accel))
+        times = self._pace_of[1]
+        now = float(np.interp(env.progress, route.s, times))
+        return float(np.interp(now + self.horizon_s, times, route.s))
 
     def context(self, env: Any) -> GoalContext:
         """The :class:`GoalContext` for ``env`` now (renders the goal frame when the spec needs one)."""
         ego_position, ego_yaw = env.ego_pose()
-        goal_position, goal_yaw, goal_sim, heading_sim = route_goal_pose(env, self.horizon_m)
+        goal_position, goal_yaw, goal_sim, heading_sim = route_goal_pose(env, self.goal_arc_length(env))
         frame = env.camera.render(goal_sim, heading_sim, ()) if self.render_frame else None
         return GoalContext(ego_position=np.asarray(ego_position, dtype=np.float64), ego_yaw=float(ego_yaw),
                            goal_position=goal_position, goal_yaw=goal_yaw, normalizer=self.normalizer,

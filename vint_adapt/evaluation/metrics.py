@@ -15,7 +15,17 @@ Per episode (:class:`EpisodeResult`, one CSV row):
   or when ``eval.stop_on_failure=false`` lets the car drive on after leaving the road).
 
 Aggregates (:class:`EvalMetrics`, torchmetrics ``MeanMetric`` per key): ``success``, ``in_lane``,
-``collision_rate``, ``offroad_rate``, ``timeout_rate``, ``arrival_rate``, ``progress`` (means over episodes).
+``collision_rate``, ``offroad_rate``, ``timeout_rate``, ``arrival_rate``, ``progress`` (means over episodes),
+and ``lane_kept_rate``: the paper's in-lane figure, the *fraction of episodes* whose car centre never left the
+route lane (``lane_kept``), named apart from ``in_lane``, the fraction of *time* the whole body was inside.
+
+Where the lane is lost (:func:`lane_statistics`, per episode in ``episodes.csv`` and pooled over every
+simulation step of every episode in ``summary.json``): the signed lateral offset from the route lane's centre
+(``offset_mean``, positive = left of the route direction, the world / robot-frame sign), ``offset_abs_mean``,
+``offset_abs_p95``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece (:data:`ROAD_PIECES`:
+``straight`` road, ``curve`` = a road's circular arc, ``junction`` = a connector through a junction, turning
+or not) as ``<piece>_<figure>``, with ``<piece>_share`` (its share of the driving time) and
+``<piece>_loss_share`` (its share of the time the body was out of the lane).
 """
 
 from __future__ import annotations
@@ -26,19 +36,78 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
+import numpy as np
 import torch
 from torchmetrics.aggregation import MeanMetric
+
+from vint_adapt.sim.route import ROAD_PIECES
 
 # aggregate key -> per-episode field it is the mean of
 AGGREGATES: dict[str, str] = {
     "success": "success",
     "in_lane": "in_lane",
+    "centre_in_lane": "centre_in_lane",
     "collision_rate": "collision",
     "offroad_rate": "off_road",
     "timeout_rate": "timeout",
     "arrival_rate": "arrived",
     "progress": "progress",
+    "lane_kept_rate": "lane_kept",
 }
+LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane")
+PIECE_FIGURES = (*LANE_FIGURES, "share", "loss_share")
+# every key lane_statistics returns, in order (the lane columns of episodes.csv, summary.json and the table)
+LANE_KEYS = (*LANE_FIGURES[:3], *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
+
+
+def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarray,
+                    piece: np.ndarray) -> dict[str, float]:
+    """Where the lane is lost, from per-sample arrays (module docstring): :data:`LANE_KEYS` -> value.
+
+    ``offset`` signed [m] (+ = left), ``body_in`` / ``centre_in`` bool, ``piece`` an index into
+    :data:`ROAD_PIECES`. A piece never driven gets NaN figures and share 0.
+    """
+    offset, piece = np.asarray(offset, np.float64), np.asarray(piece)
+    body_in, centre_in = np.asarray(body_in, bool), np.asarray(centre_in, bool)
+
+    def figures(mask: np.ndarray) -> dict[str, float]:
+        if not mask.any():
+            return dict.fromkeys(LANE_FIGURES, float("nan"))
+        magnitude = np.abs(offset[mask])
+        return {"offset_mean": float(offset[mask].mean()), "offset_abs_mean": float(magnitude.mean()),
+                "offset_abs_p95": float(np.percentile(magnitude, 95)), "in_lane": float(body_in[mask].mean()),
+                "centre_in_lane": float(centre_in[mask].mean())}
+
+    total, lost = max(offset.size, 1), int((~body_in).sum())
+    stats = {key: value for key, value in figures(np.ones(offset.shape, bool)).items() if key in LANE_KEYS}
+    for k, name in enumerate(ROAD_PIECES):
+        mask = piece == k
+        stats.update({f"{name}_{key}": value for key, value in figures(mask).items()})
+        stats[f"{name}_share"] = float(mask.sum() / total)
+        stats[f"{name}_loss_share"] = float((mask & ~body_in).sum() / lost) if lost else 0.0
+    return {key: stats[key] for key in LANE_KEYS}
+
+
+@dataclass
+class LaneSamples:
+    """Per-simulation-step lane state of one episode (what :func:`lane_statistics` and the pictures read)."""
+
+    progress: list[float] = dataclasses.field(default_factory=list)  # [m] along the route
+    offset: list[float] = dataclasses.field(default_factory=list)  # [m], + = left of the route
+    body_in: list[bool] = dataclasses.field(default_factory=list)
+    centre_in: list[bool] = dataclasses.field(default_factory=list)
+    piece: list[int] = dataclasses.field(default_factory=list)  # index into ROAD_PIECES
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The samples as numpy arrays (float32 / bool / int8), keyed by field name."""
+        return {"progress": np.asarray(self.progress, np.float32), "offset": np.asarray(self.offset, np.float32),
+                "body_in": np.asarray(self.body_in, bool), "centre_in": np.asarray(self.centre_in, bool),
+                "piece": np.asarray(self.piece, np.int8)}
+
+    def statistics(self) -> dict[str, float]:
+        """:func:`lane_statistics` of these samples."""
+        a = self.arrays()
+        return lane_statistics(a["offset"], a["body_in"], a["centre_in"], a["piece"])
 
 
 @dataclass
@@ -62,14 +131,20 @@ class EpisodeResult:
     steps: int  # policy steps
     sim_time: float  # [s]
     mean_speed: float  # [m/s]
-    mean_abs_offset: float  # [m] mean |lateral offset from the route lane|
     wall_s: float  # wall-clock seconds of the episode
     policy_ms: float  # mean wall ms per policy call (model forward, oracle lookup, ...)
+    lane_kept: int  # 1 if the car centre never left the route lane (the paper's per-trajectory in-lane)
+    lane: dict = dataclasses.field(default_factory=dict)  # lane_statistics(): LANE_KEYS columns of the CSV
 
     @classmethod
     def fields(cls) -> list[str]:
-        """CSV column names, in order."""
-        return [f.name for f in dataclasses.fields(cls)]
+        """CSV column names, in order (the ``lane`` dict is flattened into :data:`LANE_KEYS` columns)."""
+        return [f.name for f in dataclasses.fields(cls) if f.name != "lane"] + list(LANE_KEYS)
+
+    def row(self) -> dict:
+        """The CSV row: the fields with the ``lane`` statistics flattened."""
+        values = dataclasses.asdict(self)
+        return {**{k: v for k, v in values.items() if k != "lane"}, **{k: self.lane.get(k) for k in LANE_KEYS}}
 
 
 class EvalMetrics:
@@ -114,7 +189,7 @@ def write_episodes_csv(path: str | Path, results: Iterable[EpisodeResult]) -> Pa
         writer = csv.DictWriter(handle, fieldnames=EpisodeResult.fields())
         writer.writeheader()
         for result in results:
-            writer.writerow(dataclasses.asdict(result))
+            writer.writerow(result.row())
     return path
 
 

@@ -5,13 +5,16 @@
   a red cross for a collision, an orange cross for leaving the road, a grey square for a time-out.
 * :func:`frame_strip` — up to ``max_frames`` egocentric frames of one episode, enlarged, with the policy's
   waypoints drawn (robot frame -> pixels through the camera geometry), as a PNG grid and an animated GIF.
+* :func:`lateral_offset_picture` — the signed lateral offset along the route of one episode for several
+  evaluations of the same episodes (e.g. the oracle and a learned policy), over the road pieces:
+  ``python -m vint_adapt.evaluation.pictures --episode 0 --out offsets.png oracle=<eval dir> scratch=<eval dir>``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -80,36 +83,32 @@ def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], pa
     return path
 
 
-def waypoints_to_pixels(waypoints: np.ndarray, height: int, width: int, scale: float) -> np.ndarray:
-    """Robot-frame metric points ``[N, 2]`` (x forward, y left) -> (col, row) pixels of the egocentric frame."""
-    from vint_adapt.sim.camera import EGO_ROW_FRACTION
-
-    waypoints = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
-    row = EGO_ROW_FRACTION * height - waypoints[:, 0] / scale
-    col = width / 2 - waypoints[:, 1] / scale
-    return np.stack([col, row], axis=1)
-
-
-def _annotated(obs: np.ndarray, waypoints: np.ndarray | None, scale: float, zoom: int) -> Image.Image:
+def _annotated(obs: np.ndarray, waypoints: np.ndarray | None, project: Callable[[np.ndarray], np.ndarray],
+               zoom: int) -> Image.Image:
     h, w = obs.shape[:2]
     image = Image.fromarray(obs).resize((w * zoom, h * zoom), Image.Resampling.NEAREST)
     if waypoints is not None and len(waypoints):
         draw = ImageDraw.Draw(image)
-        pts = np.vstack([np.zeros((1, 2)), waypoints])
-        pix = waypoints_to_pixels(pts, h, w, scale) * zoom
-        draw.line([tuple(p) for p in pix.tolist()], fill=(0, 255, 0), width=2)
+        pix = project(np.vstack([np.zeros((1, 2)), waypoints])) * zoom
+        pix = pix[np.all(np.isfinite(pix), axis=1)]  # a forward camera cannot see points beside or behind it
+        if len(pix) > 1:
+            draw.line([tuple(p) for p in pix.tolist()], fill=(0, 255, 0), width=2)
         for cx, cy in pix[1:].tolist():
             draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(255, 0, 0), outline=(0, 0, 0))
     return image
 
 
-def frame_strip(frames: Sequence[tuple[np.ndarray, np.ndarray | None]], scale: float, png_path: str | Path,
+def frame_strip(frames: Sequence[tuple[np.ndarray, np.ndarray | None]], project: Callable[[np.ndarray], np.ndarray],
+                png_path: str | Path,
                 gif_path: str | Path | None = None, max_frames: int = 16, zoom: int = 3, cols: int = 8) -> tuple[Path, Path | None]:
-    """PNG grid (and GIF) of up to ``max_frames`` evenly spaced (frame, waypoints) pairs with waypoints drawn."""
+    """PNG grid (and GIF) of up to ``max_frames`` evenly spaced (frame, waypoints) pairs with waypoints drawn.
+
+    ``project`` maps robot-frame metric points to the frame's (col, row) pixels (the camera's ``project``).
+    """
     if not frames:
         raise ValueError("no frames to draw")
     picks = np.unique(np.linspace(0, len(frames) - 1, min(max_frames, len(frames))).round().astype(int))
-    images = [_annotated(frames[i][0], frames[i][1], scale, zoom) for i in picks]
+    images = [_annotated(frames[i][0], frames[i][1], project, zoom) for i in picks]
     w, h = images[0].size
     pad = 4
     cols = min(cols, len(images))
@@ -125,3 +124,82 @@ def frame_strip(frames: Sequence[tuple[np.ndarray, np.ndarray | None]], scale: f
         gif_path = Path(gif_path)
         images[0].save(gif_path, save_all=True, append_images=images[1:], duration=250, loop=0)
     return png_path, gif_path
+
+
+PIECE_SHADES = {"straight": "#ffffff", "curve": "#fde9c8", "junction": "#d8e6f7"}
+
+
+def lateral_offset_picture(runs: Mapping[str, str | Path], episode: int, path: str | Path,
+                           lane_width: float | None = None, body_half_width: float = 0.95) -> Path:
+    """Plot the signed lateral offset (+ = left) against route progress of ``episode`` in each evaluation.
+
+    ``runs`` maps a label to an evaluation folder holding ``lane_samples.npz``. The background shows the road
+    piece of the first run's samples; dashed lines mark where the body leaves the lane (half the lane
+    width minus ``body_half_width``, the car's half width when aligned with the lane) when ``lane_width`` is
+    given.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vint_adapt.evaluation.runner import LANE_FILE, read_lane_samples
+    from vint_adapt.sim.route import ROAD_PIECES
+
+    if not runs:
+        raise ValueError("give at least one evaluation folder")
+    episodes = {}
+    for label, folder in runs.items():
+        samples = read_lane_samples(Path(folder) / LANE_FILE)
+        if episode >= len(samples):
+            raise ValueError(f"{folder}: episode {episode} not evaluated (it has {len(samples)} episodes)")
+        episodes[label] = samples[episode]
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    first = next(iter(episodes.values()))
+    progress, piece = first["progress"], first["piece"]
+    edges = np.flatnonzero(np.diff(piece)) + 1
+    for lo, hi in zip(np.r_[0, edges], np.r_[edges, len(piece)]):
+        end = progress[min(hi, len(progress) - 1)]
+        ax.axvspan(progress[lo], end, color=PIECE_SHADES[ROAD_PIECES[piece[lo]]], lw=0)
+    for label, lane in episodes.items():
+        ax.plot(lane["progress"], lane["offset"], lw=1.4, label=f"{label} (body in lane {lane['body_in'].mean():.2f})")
+    if lane_width is not None:
+        for sign in (-1, 1):
+            ax.axhline(sign * (lane_width / 2 - body_half_width), color="k", ls="--", lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.5)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c, ec="0.6") for c in PIECE_SHADES.values()]
+    lines, labels = ax.get_legend_handles_labels()
+    ax.legend(lines + handles, labels + list(PIECE_SHADES), loc="upper center", bbox_to_anchor=(0.5, -0.18),
+              ncol=len(labels) + len(handles), fontsize=8, frameon=False)
+    ax.set_xlabel("route progress [m]")
+    ax.set_ylabel("lateral offset [m] (+ left)")
+    ax.set_title(f"episode {episode}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """CLI: ``--episode N --out file.png [--lane-width W] label=<eval dir> ...`` (:func:`lateral_offset_picture`)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description="lateral offset along the route, several evaluations")
+    parser.add_argument("runs", nargs="+", help="label=<evaluation folder with lane_samples.npz>")
+    parser.add_argument("--episode", type=int, default=0)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--lane-width", type=float, default=None)
+    args = parser.parse_args(argv)
+    runs = {}
+    for item in args.runs:
+        label, sep, folder = item.partition("=")
+        if not sep:
+            parser.error(f"'{item}': give label=<evaluation folder>")
+        runs[label] = folder
+    print(lateral_offset_picture(runs, args.episode, args.out, args.lane_width))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -20,7 +20,8 @@ Town: with ``task=evaluate`` the town is ``env=`` (``cfg.env``); after training 
 (default ``test``, the held-out town; null = the training ``env``).
 
 Files written into ``out_dir``: ``summary.json`` (schema below), ``episodes.csv``
-(:class:`~vint_adapt.evaluation.metrics.EpisodeResult` rows), and with ``eval.pictures``: ``rollout.png``
+(:class:`~vint_adapt.evaluation.metrics.EpisodeResult` rows), ``lane_samples.npz`` (each episode's lateral
+offset, in-lane flags and road piece at every simulation step: :func:`read_lane_samples`), and with ``eval.pictures``: ``rollout.png``
 (map, routes, driven paths, failures marked), ``frames.png`` + ``frames.gif`` (first episode's egocentric
 view with the predicted waypoints).
 
@@ -33,7 +34,8 @@ Summary keys (stable; :data:`SUMMARY_KEYS`):
 ``task``             the model file's training recipe name, or null
 ``goal``             task-spec name the goals were made with (``image`` / ``position`` / ``routing`` / ...),
                      ``route`` for oracle and straight
-``town``             town config name; ``town_role`` its role
+``town``             town config name; ``town_role`` its role; ``camera`` the camera it was seen through
+                     (a model's own: the one recorded in its file)
 ``episodes``         number of episodes; ``seed`` the first seed; ``max_steps``; ``route_length`` (requested
                      minimum, m); ``mean_route_length`` (m, actual)
 ``success``          mean fraction of the route completed before a collision / leaving the road (1 if arrived)
@@ -43,6 +45,9 @@ Summary keys (stable; :data:`SUMMARY_KEYS`):
 ``timeout_rate``     fraction of episodes that reached ``max_steps`` without arriving or failing
 ``arrival_rate``     fraction of episodes that reached the route end without a failure
 ``progress``         mean route progress fraction at the end of the episode
+``lane_kept_rate``   fraction of episodes whose car centre never left the route lane (the paper's in-lane)
+lane figures         :data:`~vint_adapt.evaluation.metrics.LANE_KEYS`: signed / absolute lateral offset and
+                     in-lane per road piece, pooled over every simulation step (``metrics`` module doc)
 ``steps``            total policy steps; ``steps_per_s`` policy steps per wall second (sim + policy +
                      controller); ``policy_ms`` mean ms per policy call; ``wall_s`` episode loop seconds
 ``settings``         the evaluation settings used; ``files`` the written files (name -> path)
@@ -64,18 +69,21 @@ import torch
 
 from vint_adapt.evaluation.controller import ControllerConfig, WaypointController
 from vint_adapt.evaluation.goals import GOAL_HORIZON_S, GoalProvider
-from vint_adapt.evaluation.metrics import EpisodeResult, EvalMetrics, write_episodes_csv
+from vint_adapt.evaluation.metrics import (LANE_KEYS, EpisodeResult, EvalMetrics, LaneSamples, lane_statistics,
+                                           write_episodes_csv)
 from vint_adapt.geometry import sim_to_world, to_robot_frame
 
 SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
-    "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "episodes", "seed", "max_steps",
+    "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed", "max_steps",
     "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
-    "arrival_rate", "progress", "steps", "steps_per_s", "policy_ms", "wall_s", "settings", "files",
+    "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *LANE_KEYS, "steps", "steps_per_s", "policy_ms",
+    "wall_s", "settings", "files",
 )
 DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = cruise_speed / DATA_FPS
 SIM_HZ = 20
 MODEL_FILE = "model.pt"
+LANE_FILE = "lane_samples.npz"
 
 
 # ------------------------------------------------------------------------------------------------ settings
@@ -91,6 +99,7 @@ class EvalSettings:
     traffic: bool = True
     stop_on_failure: bool = True
     goal_horizon_s: float = GOAL_HORIZON_S
+    goal_pace: str = "route"  # GOAL_PACES: seconds at the autopilot's speed plan, or metres at cruise speed
     oracle_horizon: int = 5  # waypoints the oracle / straight policies give (model: its len_traj_pred)
     image_size: tuple[int, int] = (64, 85)
     strip_frames: int = 16
@@ -123,12 +132,15 @@ class EvalSettings:
 class Policy:
     """A closed-loop policy: ``plan(env, obs)`` -> robot-frame waypoints ``[H, 2]`` in metres (x fwd, y left).
 
-    Returning None drives straight. ``last_goal_frame`` may hold an image goal (pictures only).
+    Returning None drives straight. ``last_goal_frame`` may hold an image goal (pictures only). A policy with
+    a ``steer`` controller (``steer(env) -> [acceleration, steering]``, the autopilot) drives the car itself
+    at the simulation rate instead of handing waypoints to the waypoint controller.
     """
 
     name = "policy"
     goal: str | None = None
     policy_hz = 4
+    steer: Any = None
 
     def reset(self, env: Any) -> None:
         """Called after each ``env.reset``."""
@@ -166,6 +178,21 @@ class StraightPolicy(Policy):
         return np.stack([self.spacing * np.arange(1, self.horizon + 1), np.zeros(self.horizon)], axis=1)
 
 
+class AutopilotPolicy(Policy):
+    """The data collector's :class:`~vint_adapt.sim.autopilot.RouteAutopilot` (no perturbations): how well the
+    driving a model imitates keeps its lane, measured like every other policy."""
+
+    name, goal = "autopilot", "route"
+
+    def __init__(self) -> None:
+        from vint_adapt.sim.autopilot import RouteAutopilot
+
+        self.steer = RouteAutopilot()
+
+    def plan(self, env: Any, obs: np.ndarray) -> None:
+        return None
+
+
 class ModelPolicy(Policy):
     """A ViNT model with a task spec's goals.
 
@@ -179,12 +206,12 @@ class ModelPolicy(Policy):
 
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
                  goal_horizon_s: float = GOAL_HORIZON_S, goal_name: str | None = None, cache: bool = True,
-                 policy_hz: int = 4) -> None:
+                 policy_hz: int = 4, goal_pace: str = "route") -> None:
         self.model = model.eval()
         self.spec = spec
         self.goal = goal_name or getattr(spec, "name", None)
         self.normalizer = float(normalizer)
-        self.goals = GoalProvider(spec, normalizer, cruise_speed, goal_horizon_s)
+        self.goals = GoalProvider(spec, normalizer, cruise_speed, goal_horizon_s, goal_pace)
         self.context = int(model.context_size) + 1
         self.policy_hz = int(policy_hz)
         self.stepper = None
@@ -245,26 +272,33 @@ def episode_route(town: Any, seed: int, route_length: float) -> list:
 
 
 class _Recorder:
-    """Wraps the controller; samples the per-simulation-step state metrics before each control call."""
+    """Wraps the controller; samples the lane state (:class:`LaneSamples`) before each control call."""
 
-    def __init__(self, controller: WaypointController) -> None:
+    def __init__(self, controller: Any) -> None:
         from vint_adapt.sim.env import half_extent_across
 
         self.controller = controller
         self._extent = half_extent_across
-        self.body = self.centre = self.samples = 0
-        self.offset_sum = self.speed_sum = 0.0
+        self.lane = LaneSamples()
+        self.speed_sum = 0.0
 
     def __call__(self, env: Any) -> np.ndarray:
-        offset = abs(float(env.lateral_offset))
+        offset = float(env.lateral_offset)
         half_width = env.config.lane_width / 2
         across = self._extent(env.ego, float(env.route.heading[env.route_sample]))
-        self.body += offset + across <= half_width
-        self.centre += offset <= half_width
-        self.offset_sum += offset
+        lane = self.lane
+        lane.progress.append(float(env.progress))
+        lane.offset.append(offset)
+        lane.body_in.append(abs(offset) + across <= half_width)
+        lane.centre_in.append(abs(offset) <= half_width)
+        lane.piece.append(int(env.route.piece[env.route_sample]))
         self.speed_sum += float(env.ego.speed)
-        self.samples += 1
         return self.controller(env)
+
+    @property
+    def samples(self) -> int:
+        """Simulation steps recorded."""
+        return len(self.lane.offset)
 
 
 @dataclass
@@ -276,6 +310,7 @@ class EpisodeTrace:
     failure: str
     failure_position: np.ndarray | None
     arrived: bool
+    lane: dict = field(default_factory=dict)  # LaneSamples.arrays(): the per-simulation-step lane state
     frames: list = field(default_factory=list)  # first episode: (obs uint8 [H, W, 3], waypoints [H, 2] or None)
 
 
@@ -288,7 +323,7 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
     obs, info = env.reset(seed=seed, options={"route": route})
     policy.reset(env)
     controller.reset()
-    recorder = _Recorder(controller)
+    recorder = _Recorder(policy.steer or controller)
     path = [np.asarray(info["position"], dtype=np.float64)]
     frames: list = []
     failure, failure_progress, failure_position = "", None, None
@@ -321,17 +356,20 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
     else:
         success = 1.0 if arrived else float(np.clip(progress_m / length, 0.0, 1.0))
     n = max(recorder.samples, 1)
+    lane = recorder.lane.arrays()
     result = EpisodeResult(
         episode=index, seed=seed, route_length=length, success=success, arrived=int(arrived),
         collision=int(failure == "collision"), off_road=int(failure == "off_road"), timeout=int(timeout),
-        failure=failure or ("timeout" if timeout else ""), in_lane=recorder.body / n, centre_in_lane=recorder.centre / n,
+        failure=failure or ("timeout" if timeout else ""), in_lane=float(lane["body_in"].sum() / n),
+        centre_in_lane=float(lane["centre_in"].sum() / n),
         progress=float(np.clip(progress_m / length, 0.0, 1.0)), progress_m=progress_m,
         failure_progress_m=progress_m if failure_progress is None else failure_progress, steps=steps,
-        sim_time=float(info["time"]), mean_speed=recorder.speed_sum / n, mean_abs_offset=recorder.offset_sum / n,
+        sim_time=float(info["time"]), mean_speed=recorder.speed_sum / n,
         wall_s=time.perf_counter() - start, policy_ms=1000.0 * policy_time / max(steps, 1),
+        lane_kept=int(bool(lane["centre_in"].all())), lane=recorder.lane.statistics(),
     )
     trace = EpisodeTrace(route=env.route_polyline(), path=np.stack(path), failure=result.failure if failure else "",
-                         failure_position=failure_position, arrived=arrived, frames=frames)
+                         failure_position=failure_position, arrived=arrived, frames=frames, lane=lane)
     return result, trace
 
 
@@ -362,6 +400,8 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
     if isinstance(policy, (str, Path)):
         policy, file_meta = make_policy(str(policy), config, settings, waypoint_spacing)
         meta = {**file_meta, **meta}
+    # a model drives the town through the camera it was trained with
+    config = resolve_town_config(config, meta.get("camera"))
     env = make_env(config, settings, getattr(policy, "policy_hz", 4))
     controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
     metrics = EvalMetrics()
@@ -377,10 +417,11 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
     wall = float(sum(r.wall_s for r in results))
     summary: dict[str, Any] = {
         "schema": SCHEMA, "policy": policy.name, "checkpoint": meta.get("checkpoint"), "task": meta.get("task"),
-        "goal": policy.goal, "town": config.name, "town_role": config.role, "episodes": len(results),
+        "goal": policy.goal, "town": config.name, "town_role": config.role, "camera": config.camera,
+        "episodes": len(results),
         "seed": settings.seed, "max_steps": settings.max_steps, "route_length": float(settings.route_length),
         "mean_route_length": float(np.mean([r.route_length for r in results])) if results else float("nan"),
-        **metrics.compute(),
+        **metrics.compute(), **pooled_lane_statistics(traces),
         "steps": steps, "steps_per_s": steps / wall if wall > 0 else float("nan"),
         "policy_ms": float(sum(r.policy_ms * r.steps for r in results) / max(steps, 1)), "wall_s": wall,
         "settings": settings.to_dict(), "files": {},
@@ -388,20 +429,46 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
     if out_dir is not None:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        files = {"episodes_csv": str(write_episodes_csv(out / "episodes.csv", results))}
+        files = {"episodes_csv": str(write_episodes_csv(out / "episodes.csv", results)),
+                 "lane_npz": str(write_lane_samples(out / LANE_FILE, traces))}
         if settings.pictures:
             from vint_adapt.evaluation.pictures import frame_strip, rollout_picture
 
             files["rollout_png"] = str(rollout_picture(env.town, traces, results, out / "rollout.png",
                                                        title=f"{policy.name} in {config.name}"))
             if traces and traces[0].frames:
-                png, gif = frame_strip(traces[0].frames, env.camera.scale, out / "frames.png", out / "frames.gif",
+                png, gif = frame_strip(traces[0].frames, env.camera.project, out / "frames.png", out / "frames.gif",
                                        max_frames=settings.strip_frames)
                 files["frames_png"], files["frames_gif"] = str(png), str(gif)
         files["summary_json"] = str(out / "summary.json")
         summary["files"] = files
         (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     return summary
+
+
+def pooled_lane_statistics(traces: list[EpisodeTrace]) -> dict[str, float]:
+    """:func:`lane_statistics` over every simulation step of every episode (time-weighted, not per episode)."""
+    if not traces:
+        return dict.fromkeys(LANE_KEYS, float("nan"))
+    pooled = {key: np.concatenate([t.lane[key] for t in traces]) for key in ("offset", "body_in", "centre_in", "piece")}
+    return lane_statistics(pooled["offset"], pooled["body_in"], pooled["centre_in"], pooled["piece"])
+
+
+def write_lane_samples(path: Path, traces: list[EpisodeTrace]) -> Path:
+    """Save the per-simulation-step lane state of every episode: ``<field>_<episode>`` arrays in one ``.npz``."""
+    arrays = {f"{key}_{i}": value for i, trace in enumerate(traces) for key, value in trace.lane.items()}
+    np.savez_compressed(path, **arrays)
+    return path
+
+
+def read_lane_samples(path: str | Path) -> list[dict[str, np.ndarray]]:
+    """The episodes of a ``lane_samples.npz`` (:func:`write_lane_samples`), in order, as dicts of arrays."""
+    with np.load(path) as data:
+        episodes: dict[int, dict[str, np.ndarray]] = {}
+        for name in data.files:
+            key, index = name.rsplit("_", 1)
+            episodes.setdefault(int(index), {})[key] = data[name]
+    return [episodes[i] for i in sorted(episodes)]
 
 
 def resolve_checkpoint(path: str | Path) -> Path:
@@ -416,12 +483,14 @@ def resolve_checkpoint(path: str | Path) -> Path:
 
 def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_spacing: int = 1,
                 cache: bool = True) -> tuple[Policy, dict[str, Any]]:
-    """``"oracle"`` / ``"straight"`` / a model file or run directory -> (policy, meta for the summary)."""
+    """``"oracle"`` / ``"straight"`` / ``"autopilot"`` / a model file or run directory -> (policy, summary meta)."""
     spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)
     if kind_or_path == "oracle":
         return OraclePolicy(spacing, settings.oracle_horizon), {}
     if kind_or_path == "straight":
         return StraightPolicy(spacing, settings.oracle_horizon), {}
+    if kind_or_path == "autopilot":
+        return AutopilotPolicy(), {}
     from vint_adapt.checkpoint import load_checkpoint
     from vint_adapt.registry import get_task
     from vint_adapt.training.build import load_model
@@ -439,22 +508,24 @@ def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_s
     if policy_hz <= 0 or SIM_HZ % policy_hz or abs(float(fps) - policy_hz) > 1e-6:
         raise ValueError(f"{path}: model fps {fps} is not a divisor of the {SIM_HZ} Hz simulation")
     policy = ModelPolicy(model, spec, normalizer, town.cruise_speed, settings.goal_horizon_s, goal, cache=cache,
-                         policy_hz=policy_hz)
-    return policy, {"checkpoint": str(path), "task": payload.get("task")}
+                         policy_hz=policy_hz, goal_pace=settings.goal_pace)
+    return policy, {"checkpoint": str(path), "task": payload.get("task"), "camera": payload.get("camera")}
 
 
 def evaluation_town(cfg: Any) -> Any:
-    """The town to evaluate in: ``cfg.env`` for ``task=evaluate``; else ``eval.env`` (null = ``cfg.env``)."""
+    """The town to evaluate in: ``cfg.env`` for ``task=evaluate``; else ``eval.env`` (null = ``cfg.env``); seen
+    through ``data.camera`` when set (a model file's own camera still comes first: :func:`evaluate`)."""
     from omegaconf import OmegaConf
 
     from vint_adapt.sim.towns import resolve_town_config
 
     kind = OmegaConf.select(cfg, "task.kind", default="evaluate")
     name = OmegaConf.select(cfg, "eval.env", default=None)
+    camera = OmegaConf.select(cfg, "data.camera", default=None)
     if kind != "evaluate" and name:
-        return resolve_town_config(str(name))
+        return resolve_town_config(str(name), camera)
     env = cfg.env
-    return resolve_town_config(OmegaConf.to_container(env, resolve=True) if OmegaConf.is_config(env) else env)
+    return resolve_town_config(OmegaConf.to_container(env, resolve=True) if OmegaConf.is_config(env) else env, camera)
 
 
 def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dict[str, Any]:

@@ -1,6 +1,7 @@
-"""The camera driving environment: a highway-env ``Road`` in a generated town, seen through :class:`EgoCamera`.
+"""The camera driving environment: a highway-env ``Road`` in a generated town, seen through its camera
+(:func:`vint_adapt.sim.camera.make_camera`: top-down or forward-facing).
 
-Observation: ``uint8 [H, W, 3]`` heading-up frame (default 64 x 85), one per policy step. The simulation runs
+Observation: ``uint8 [H, W, 3]`` egocentric frame (default 64 x 85), one per policy step. The simulation runs
 at ``sim_hz`` (20 Hz) and a policy step lasts ``sim_hz // policy_hz`` simulation steps (5 at 4 Hz), so each
 policy step simulates exactly 0.25 s. Action: ``[acceleration m/s^2, steering rad]`` with the steering sign of
 the world frame (positive = left), held for the policy step; :meth:`TownEnv.drive` instead queries a
@@ -27,7 +28,7 @@ from highway_env.vehicle.objects import Obstacle
 
 from vint_adapt.geometry import sim_to_world
 from vint_adapt.sim import ENV_ID
-from vint_adapt.sim.camera import EgoCamera
+from vint_adapt.sim.camera import make_camera
 from vint_adapt.sim.roadnet import TownRoad
 from vint_adapt.sim.route import Route
 from vint_adapt.sim.towns import Town, TownConfig, get_town, resolve_town_config
@@ -130,7 +131,7 @@ class TownEnv(gym.Env):
                              "otherwise each policy step simulates less time than it lasts")
         self.config: TownConfig = resolve_town_config(town)
         self.town: Town = get_town(self.config)
-        self.camera = EgoCamera(self.town, image_size, self.config.camera_scale)
+        self.camera = make_camera(self.town, image_size)
         self.sim_hz, self.policy_hz = sim_hz, policy_hz
         self.frame_skip = sim_hz // policy_hz
         self.dt = 1.0 / sim_hz

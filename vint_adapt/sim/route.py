@@ -15,6 +15,9 @@ from vint_adapt.sim.roadnet import sample_lane
 from vint_adapt.sim.towns import Town
 
 SPACING = 0.5  # metres between polyline samples
+# what kind of road a route sample lies on (Route.piece): a straight road, a road's circular arc (an S-bend),
+# or a connector lane through a junction (turning or straight on)
+ROAD_PIECES = ("straight", "curve", "junction")
 
 
 class Route:
@@ -29,6 +32,7 @@ class Route:
         self.length = 0.0
         # samples of the lanes so far, without the terminal point (which moves when the route is extended)
         self._body: list[tuple[np.ndarray, ...]] = []
+        self._pieces: list[np.ndarray] = []
         self.extend(lanes)
 
     def extend(self, lanes: list[LaneIndex]) -> None:
@@ -39,6 +43,7 @@ class Route:
             lane = self.town.lane(index)
             local = np.arange(0.0, lane.length, SPACING)
             p, h, k = sample_lane(lane, local)
+            self._pieces.append(self._piece_of(index, k))
             self.lanes.append(index)
             self.lane_start.append(self.length)
             self._body.append((p, self.length + local, h, k, np.full(local.shape, len(self.lanes) - 1)))
@@ -52,6 +57,13 @@ class Route:
         self.heading = np.unwrap(np.concatenate(parts[2]))
         self.curvature = np.concatenate(parts[3])
         self.lane_of_sample = np.concatenate(parts[4]).astype(np.int64)
+        self.piece = np.concatenate([*self._pieces, self._pieces[-1][-1:]]).astype(np.int8)  # ROAD_PIECES index
+
+    def _piece_of(self, index: LaneIndex, curvature: np.ndarray) -> np.ndarray:
+        """:data:`ROAD_PIECES` index of each sample of lane ``index`` with the given sample curvatures."""
+        if self.town.lane_info[index].kind == "connector":
+            return np.full(curvature.shape, ROAD_PIECES.index("junction"))
+        return np.where(np.abs(curvature) > 1e-6, ROAD_PIECES.index("curve"), ROAD_PIECES.index("straight"))
 
     # ------------------------------------------------------------- queries
     def project(self, position: np.ndarray, hint: int = 0, back: int = 20, ahead: int = 120) -> tuple[int, float, float]:

@@ -23,7 +23,8 @@ from highway_env.road.road import LaneIndex
 from vint_adapt.sim.roadnet import LINES_NONE, LINES_ROAD, PathTurtle, TownNetwork, reverse_path, sample_lane
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf" / "env"
-ROLES = ("source", "target", "test")
+ROLES = ("source", "target", "val", "test")
+CAMERAS = ("topdown", "forward")  # vint_adapt.sim.camera: heading-up map crop, or a forward-facing view
 COMMANDS = ("left", "right", "straight")
 # arm name -> unit vector in highway-env's frame (y down, so "N" is -y); names match the world compass
 ARMS: dict[str, tuple[int, int]] = {"E": (1, 0), "S": (0, 1), "W": (-1, 0), "N": (0, -1)}
@@ -37,7 +38,7 @@ class TownConfig:
     """Everything that defines a town: layout, geometry, appearance, the vehicle ("robot") and traffic."""
 
     name: str = "target"
-    role: str = "target"  # source | target | test
+    role: str = "target"  # source | target | val | test
     grid: tuple[int, int] = (3, 3)  # junctions along x and y
     block_length: float = 60.0  # mean distance between neighbouring junctions [m]
     block_jitter: float = 0.2  # relative spread of the individual block lengths
@@ -56,7 +57,9 @@ class TownConfig:
     obstacle_color: Color = (200, 60, 50)
     cruise_speed: float = 8.0  # [m/s]
     max_lateral_accel: float = 2.5  # sets the speed through turns [m/s^2]
-    camera_scale: float = 0.4  # metres per pixel of the egocentric frame
+    camera: str = "topdown"  # CAMERAS
+    camera_scale: float = 0.4  # metres per pixel of the top-down frame
+    camera_height: float = 1.4  # [m] above the ground, of the forward camera
     traffic_vehicles: int = 4  # IDM vehicles
     parked_obstacles: int = 6  # parked cars on the shoulder
     offroad_limit: float | None = None  # |lateral offset| from the route lane that counts as off-road [m]
@@ -65,6 +68,8 @@ class TownConfig:
     def __post_init__(self) -> None:
         if self.role not in ROLES:
             raise ValueError(f"town '{self.name}': role must be one of {ROLES}, got '{self.role}'")
+        if self.camera not in CAMERAS:
+            raise ValueError(f"town '{self.name}': camera must be one of {CAMERAS}, got '{self.camera}'")
         if min(self.grid) < 2:
             raise ValueError(f"town '{self.name}': grid must be at least 2x2, got {self.grid}")
         if self.turn_radius < self.lane_width / 2 + 1.0:
@@ -83,6 +88,12 @@ class TownConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain, JSON-friendly dict of the config (tuples become lists)."""
         return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    def fingerprint(self) -> str:
+        """8 hex digits of the config's sha256: anything that changes the town (layout, look, camera) changes it."""
+        import hashlib
+
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()[:8]
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> TownConfig:
@@ -112,13 +123,16 @@ def load_town_config(name_or_path: str | Path) -> TownConfig:
     return TownConfig.from_dict(values)
 
 
-def resolve_town_config(town: TownConfig | str | Path | dict) -> TownConfig:
-    """Accept a config, a name / YAML path, or a dict (e.g. a Hydra ``env`` node converted to a container)."""
+def resolve_town_config(town: TownConfig | str | Path | dict, camera: str | None = None) -> TownConfig:
+    """Accept a config, a name / YAML path, or a dict (e.g. a Hydra ``env`` node converted to a container);
+    ``camera`` (``data.camera``, a model's recorded camera) replaces the town's own when given."""
     if isinstance(town, TownConfig):
-        return town
-    if isinstance(town, dict):
-        return TownConfig.from_dict(town)
-    return load_town_config(town)
+        config = town
+    elif isinstance(town, dict):
+        config = TownConfig.from_dict(town)
+    else:
+        config = load_town_config(town)
+    return config if camera is None or camera == config.camera else dataclasses.replace(config, camera=camera)
 
 
 @dataclass(frozen=True)
