@@ -84,3 +84,14 @@ def test_cli_compares_models_on_the_same_samples(data_root: Path, tmp_path: Path
     figures = json.loads(out.read_text())
     assert len(figures) == 2 and len({f["samples"] for f in figures.values()}) == 1
     assert figures[str(paths[0])]["vision_reliance"] != figures[str(paths[1])]["vision_reliance"]
+
+
+def test_per_waypoint_lateral_error_in_metres(batches) -> None:
+    model = calibrated(gps_model(), batches)
+    units = steering_diagnostics(model, batches)
+    metres = steering_diagnostics(model, batches, metres_per_unit=2.0)
+    assert len(units["lateral_error_m"]) == len(units["lateral_bias_m"]) == SMALL["len_traj_pred"]
+    assert np.allclose(metres["lateral_error_m"], 2 * np.array(units["lateral_error_m"]), atol=2e-4)
+    assert np.all(np.array(units["lateral_error_m"]) >= np.abs(units["lateral_bias_m"]) - 1e-4)
+    # the left arc turns 0.24 rad over 3 waypoints (beyond 0.2), the right one 0.18: about half the samples turn
+    assert 0.2 < units["turning_share"] < 0.8 and len(units["turning_lateral_error_m"]) == SMALL["len_traj_pred"]

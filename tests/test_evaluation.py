@@ -72,7 +72,7 @@ def test_goal_provider_position_routing_image():
     env = make_env("test", settings)
     env.reset(seed=3, options={"route": episode_route(env.town, 3, 70.0)})
     cruise = env.config.cruise_speed
-    position = GoalProvider(get_task("position")(), 2.0, cruise)(env)
+    position = GoalProvider(get_task("position")(), 2.0, cruise, pace="cruise")(env)
     assert position.shape == (1, 2) and position.dtype == torch.float32
     goal_sim, heading = env.route.pose_at(env.progress + 1.5 * cruise)
     ego, yaw = env.ego_pose()

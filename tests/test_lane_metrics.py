@@ -24,7 +24,8 @@ def test_lane_statistics_by_piece():
     body_in = np.array([1, 1, 1, 0, 0, 0, 1, 1], bool)
     centre_in = np.array([1, 1, 1, 1, 1, 0, 1, 1], bool)
     piece = np.array([STRAIGHT] * 3 + [CURVE] * 2 + [JUNCTION] * 3)
-    stats = lane_statistics(offset, body_in, centre_in, piece)
+    speed = np.array([8.0, 8.0, 8.0, 5.0, 5.0, 4.0, 4.0, 7.0])
+    stats = lane_statistics(offset, body_in, centre_in, piece, speed)
     assert list(stats) == list(LANE_KEYS)
     assert stats["offset_mean"] == pytest.approx(offset.mean())
     assert stats["offset_abs_mean"] == pytest.approx(np.abs(offset).mean())
@@ -37,10 +38,11 @@ def test_lane_statistics_by_piece():
     # three samples out of the lane: two in the curve, one in the junction
     assert stats["curve_loss_share"] == pytest.approx(2 / 3) and stats["junction_loss_share"] == pytest.approx(1 / 3)
     assert stats["straight_loss_share"] == 0.0
+    assert stats["speed_mean"] == pytest.approx(speed.mean()) and stats["junction_speed_mean"] == pytest.approx(5.0)
 
 
 def test_a_piece_never_driven_has_no_figures():
-    stats = lane_statistics(np.zeros(4), np.ones(4, bool), np.ones(4, bool), np.full(4, STRAIGHT))
+    stats = lane_statistics(np.zeros(4), np.ones(4, bool), np.ones(4, bool), np.full(4, STRAIGHT), np.full(4, 8.0))
     assert stats["curve_share"] == 0.0 and math.isnan(stats["curve_in_lane"]) and math.isnan(stats["curve_offset_mean"])
     assert stats["straight_loss_share"] == 0.0  # nothing lost anywhere
 

@@ -136,6 +136,7 @@ class EvalConfig:
     speed_gain: float = 1.5  # cruise-speed loop gain [1/s]
     max_lateral_accel: Optional[float] = None  # speed cap in turns [m/s^2]; null = the town's
     min_speed: float = 2.0  # [m/s] floor of the turn speed cap
+    speed_from_waypoints: bool = False  # drive at the speed the waypoints' spacing says (else cruise speed)
 
 
 @dataclass

@@ -10,6 +10,11 @@ For each model, over the split's samples with an action label (``action_mask``):
   are shuffled among its samples while each keeps its own goal, in the label's units (compare with
   ``label_mean_abs``). A model that steers from the goal alone scores near 0. For image goals the goal
   encoder's own current frame is shuffled with the observations.
+* ``lateral_error_m`` / ``lateral_bias_m``: per predicted waypoint (1..H), the mean absolute and the mean
+  signed (+ = left of the label) lateral error in metres against the label, in the robot frame; the same over
+  the samples whose label turns (heading change at the last waypoint beyond 0.2 rad) as
+  ``turning_lateral_error_m`` / ``turning_lateral_bias_m`` (``turning_share``: their share). Metres need the
+  model file's ``metric_waypoint_spacing * waypoint_spacing`` (the CLI reads it).
 """
 
 from __future__ import annotations
@@ -24,29 +29,38 @@ import numpy as np
 import torch
 from torch import nn
 
+TURNING_RAD = 0.2  # a label "turns" when its heading changes by more than this over the predicted horizon
+
 
 @torch.no_grad()
-def steering_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]], seed: int = 0) -> dict[str, float]:
-    """Lateral agreement and vision reliance of ``model`` (eval mode) over ``batches`` (see the module doc)."""
+def steering_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]], seed: int = 0,
+                         metres_per_unit: float = 1.0) -> dict[str, Any]:
+    """Lateral agreement, vision reliance and per-waypoint lateral error of ``model`` (eval mode) over
+    ``batches`` (see the module doc); ``metres_per_unit`` un-normalises the waypoints."""
     from vint_adapt.data.transforms import normalize_frames
     from vint_adapt.training.module import prepare_goal
 
     model.eval()
     generator = torch.Generator().manual_seed(seed)
-    predicted, labels, changes = [], [], []
+    predicted, labels, changes, errors, turning = [], [], [], [], []
     for batch in batches:
         mask = batch["action_mask"].bool()
         if not mask.any():
             continue
         obs, goal = normalize_frames(batch["obs"]), prepare_goal(batch["goal"])
         shuffled = obs[torch.randperm(obs.shape[0], generator=generator)]
-        lateral = model(obs, goal)[1][:, -1, 1]
+        actions = model(obs, goal)[1]
+        lateral = actions[:, -1, 1]
+        label = batch["actions"]
+        errors.append((actions[:, :, 1] - label[:, :, 1])[mask] * metres_per_unit)
+        turning.append(torch.atan2(label[:, -1, 3], label[:, -1, 2]).abs()[mask] > TURNING_RAD)
         predicted.append(lateral[mask])
         labels.append(batch["actions"][:, -1, 1][mask])
         changes.append((lateral - model(shuffled, goal)[1][:, -1, 1])[mask].abs())
     if not labels:
         raise ValueError("no sample with an action label in these batches")
     pred, label = torch.cat(predicted).double().numpy(), torch.cat(labels).double().numpy()
+    error, turns = torch.cat(errors).double().numpy(), torch.cat(turning).numpy()
     varied = label.size > 1 and label.std() > 1e-9 and pred.std() > 1e-12  # a straight drive has no slope
     return {
         "samples": int(label.size),
@@ -54,6 +68,11 @@ def steering_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]], se
         "lateral_slope": float(np.polyfit(label, pred, 1)[0]) if varied else float("nan"),
         "vision_reliance": float(torch.cat(changes).mean()),
         "label_mean_abs": float(np.abs(label).mean()),
+        "lateral_error_m": np.abs(error).mean(axis=0).round(4).tolist(),
+        "lateral_bias_m": error.mean(axis=0).round(4).tolist(),
+        "turning_share": float(turns.mean()),
+        "turning_lateral_error_m": np.abs(error[turns]).mean(axis=0).round(4).tolist() if turns.any() else None,
+        "turning_lateral_bias_m": error[turns].mean(axis=0).round(4).tolist() if turns.any() else None,
     }
 
 
@@ -76,6 +95,7 @@ def split_batches(root: str, split: str, goal: str, context_size: int, len_traj_
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI: print (and optionally write as JSON) the diagnostics of each model."""
+    from vint_adapt.checkpoint import load_checkpoint
     from vint_adapt.training.build import load_model
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -91,7 +111,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         model = load_model(path)
         if batches is None:  # every model is compared on the same samples
             batches = split_batches(args.data, args.split, args.goal, model.context_size, model.len_traj_pred)
-        results[str(path)] = figures = steering_diagnostics(model, batches)
+        payload = load_checkpoint(path)
+        metres = float(payload.get("metric_waypoint_spacing") or 1.0) * int(payload.get("waypoint_spacing") or 1)
+        results[str(path)] = figures = steering_diagnostics(model, batches, metres_per_unit=metres)
         print(f"{str(path):60s} " + " ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}"
                                              for k, v in figures.items()))
     if args.out:

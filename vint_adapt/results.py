@@ -44,11 +44,15 @@ PLOT_NAME = "success_vs_data.png"
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
-    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "episodes", "success", "in_lane",
+    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "episodes",
+    "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *LANE_KEYS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
     "total_params",
 )
+# what an evaluation was made in besides its town: the camera the town was seen through and the goal pace.
+# Evaluations written before either existed were top-down with goals at cruise pace.
+DOMAIN_DEFAULTS = {"camera": "topdown", "goal_pace": "cruise"}
 # the evaluation's figures, as summary.json names them (rows of runs evaluated before a figure existed: empty)
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *LANE_KEYS)
@@ -188,7 +192,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         trained = _training_row_of(evaluation.get("checkpoint"))
         if trained is not None:  # a re-evaluation: the training job's row with these evaluation figures
             trained.update(job_dir=str(job), eval_town=evaluation.get("town"), episodes=evaluation.get("episodes"),
-                           **{key: evaluation.get(key) for key in EVAL_METRICS})
+                           **evaluation_domain(evaluation), **{key: evaluation.get(key) for key in EVAL_METRICS})
             return trained
         task, goal, adapter, freeze, lora, init = evaluation.get("task"), evaluation.get("goal"), None, [], False, None
         policy = evaluation.get("policy") or _get(cfg, "policy")
@@ -214,12 +218,20 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
         "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),
+        **(evaluation_domain(evaluation) if evaluation else {}),
         **{key: evaluation.get(key) for key in EVAL_METRICS},
         "val_total_loss": metrics.get("val_total_loss"), "train_seconds": summary.get("train_seconds"),
         "global_steps": summary.get("global_steps"), "trainable_params": summary.get("trainable_params"),
         "total_params": summary.get("total_params"),
     }
     return {key: row.get(key) for key in COLUMNS}
+
+
+def evaluation_domain(evaluation: dict[str, Any]) -> dict[str, str]:
+    """``camera`` and ``goal_pace`` of an evaluation summary (:data:`DOMAIN_DEFAULTS` for older ones)."""
+    settings = evaluation.get("settings") or {}
+    return {"camera": evaluation.get("camera") or DOMAIN_DEFAULTS["camera"],
+            "goal_pace": settings.get("goal_pace") or DOMAIN_DEFAULTS["goal_pace"]}
 
 
 def _model_of(job: Path, summary: dict[str, Any], evaluation: dict[str, Any]) -> str | None:
@@ -250,14 +262,15 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
     """One row per evaluated model and town found under ``roots`` (see the module docstring).
 
     A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
-    training job's row; when the same model was evaluated in the same town more than once, the evaluation
-    with the most episodes is kept.
+    training job's row; when the same model was evaluated in the same town and domain (camera, goal pace)
+    more than once, the evaluation with the most episodes is kept.
     """
     rows = [row for row in (job_row(job) for job in find_job_dirs(roots)) if row is not None]
     best: dict[tuple, dict[str, Any]] = {}
     order: list[tuple] = []
     for index, row in enumerate(rows):
-        key = (_model_key(row["model"]), row["eval_town"]) if row["model"] and row["kind"] == "train" else ("row", index)
+        key = (_model_key(row["model"]), row["eval_town"], row["camera"], row["goal_pace"]) \
+            if row["model"] and row["kind"] == "train" else ("row", index)
         if key not in best:
             order.append(key)
             best[key] = row
@@ -361,14 +374,22 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
     return ", ".join(parts)
 
 
+def domain_tag(row: dict[str, Any]) -> str:
+    """``"topdown, cruise goals"``: the camera and goal pace an evaluated row was driven with."""
+    camera = row.get("camera") or DOMAIN_DEFAULTS["camera"]
+    return f"{camera}, {row.get('goal_pace') or DOMAIN_DEFAULTS['goal_pace']} goals"
+
+
 def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], str]:
     """How tables and curves name a row's method family, so that they never average different set-ups.
 
     The family alone where that is unambiguous, else tagged: ``ViNT [pretrain]`` when ``rows`` adapt more than
-    one pretrained backbone, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
-    than one :func:`recipe_tag`, both as ``[pretrain, lr 3e-3]``.
+    one pretrained backbone, ``[forward, route goals]`` (:func:`domain_tag`) when evaluations of more than one
+    domain are present, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
+    than one :func:`recipe_tag`, all as ``[pretrain, topdown, cruise goals, lr 3e-3]``.
     """
     several_backbones = len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
+    several_domains = len({domain_tag(r) for r in rows if r.get("success") is not None}) > 1
     recipes: dict[tuple[str, str | None], set[str | None]] = defaultdict(set)
     for row in rows:
         recipes[(row["family"], backbone_tag(row.get("backbone")))].add(recipe_tag(row))
@@ -376,6 +397,8 @@ def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], st
     def key(row: dict[str, Any]) -> str:
         backbone, recipe = backbone_tag(row.get("backbone")), recipe_tag(row)
         tags = [backbone] if several_backbones and backbone else []
+        if several_domains and row.get("success") is not None:
+            tags.append(domain_tag(row))
         if recipe and len(recipes[(row["family"], backbone)]) > 1:
             tags.append(recipe)
         return f"{row['family']} [{', '.join(tags)}]" if tags else row["family"]

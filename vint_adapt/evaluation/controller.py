@@ -12,8 +12,11 @@ tangent to ``heading + beta`` through the target point (at bearing ``alpha``, di
 ``beta = atan(2 l sin(alpha) / (d + 2 l cos(alpha)))`` in closed form (no loop through the last command).
 On a circular path with the car on it this tracks with zero steady-state error.
 
-Speed: cruise speed of the town, capped by ``sqrt(max_lateral_accel / |kappa|)`` for the curvature of the
-tracked waypoint path (so the car slows into turns it is told to take), with a proportional loop.
+Speed: with ``speed_from_waypoints`` the speed the waypoints themselves say — ViNT predicts the
+positions of the next H frames, so their spacing over ``waypoint_dt`` seconds a step is the speed the data's
+driver had there (slowing into turns, stopping behind traffic) — else (default) the town's cruise speed; capped
+by the cruise speed and by ``sqrt(max_lateral_accel / |kappa|)`` for the curvature of the tracked waypoint
+path, with a proportional loop.
 Conventions (world frame, robot frame) come from :mod:`vint_adapt.geometry`.
 """
 
@@ -37,6 +40,9 @@ class ControllerConfig:
     speed_gain: float = 1.5  # [1/s]
     max_lateral_accel: float | None = None  # [m/s^2]; None = the town's max_lateral_accel
     min_speed: float = 2.0  # [m/s] floor of the curvature speed cap
+    # target speed = the waypoints' own spacing / waypoint_dt (else cruise). Off: on the val town it changed
+    # nothing (the curvature cap already slows a learned policy to the autopilot's junction speed, 4.3 m/s)
+    speed_from_waypoints: bool = False
 
 
 def pursuit_steering(target: np.ndarray, half_length: float = EGO_HALF_LENGTH) -> float:
@@ -108,9 +114,11 @@ class WaypointController:
     predicted at; the controller is then queried at the simulation rate.
     """
 
-    def __init__(self, cruise_speed: float, max_lateral_accel: float, config: ControllerConfig | None = None) -> None:
+    def __init__(self, cruise_speed: float, max_lateral_accel: float, config: ControllerConfig | None = None,
+                 waypoint_dt: float = 0.25) -> None:
         self.config = config or ControllerConfig()
         self.cruise_speed = float(cruise_speed)
+        self.waypoint_dt = float(waypoint_dt)  # [s] between consecutive waypoints (the policy's frame period)
         self.max_lateral_accel = float(self.config.max_lateral_accel or max_lateral_accel)
         self._world: np.ndarray | None = None  # [N, 2] world-frame path (prediction origin first)
         self._speed_cap = self.cruise_speed
@@ -131,7 +139,11 @@ class WaypointController:
         self._world = from_robot_frame(local, origin, yaw)
         kappa = path_curvature(local)
         cap = np.sqrt(self.max_lateral_accel / kappa) if kappa > 1e-6 else np.inf
-        self._speed_cap = float(np.clip(cap, self.config.min_speed, self.cruise_speed))
+        cap = float(np.clip(cap, self.config.min_speed, self.cruise_speed))
+        if self.config.speed_from_waypoints:
+            told = float(np.linalg.norm(np.diff(local, axis=0), axis=1).mean()) / self.waypoint_dt
+            cap = min(cap, told)
+        self._speed_cap = cap
 
     def __call__(self, env) -> np.ndarray:  # noqa: ANN001 - TownEnv, imported lazily by callers
         position, yaw = env.ego_pose()

@@ -22,7 +22,7 @@ route lane (``lane_kept``), named apart from ``in_lane``, the fraction of *time*
 Where the lane is lost (:func:`lane_statistics`, per episode in ``episodes.csv`` and pooled over every
 simulation step of every episode in ``summary.json``): the signed lateral offset from the route lane's centre
 (``offset_mean``, positive = left of the route direction, the world / robot-frame sign), ``offset_abs_mean``,
-``offset_abs_p95``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece (:data:`ROAD_PIECES`:
+``offset_abs_p95``, ``speed_mean``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece (:data:`ROAD_PIECES`:
 ``straight`` road, ``curve`` = a road's circular arc, ``junction`` = a connector through a junction, turning
 or not) as ``<piece>_<figure>``, with ``<piece>_share`` (its share of the driving time) and
 ``<piece>_loss_share`` (its share of the time the body was out of the lane).
@@ -54,20 +54,20 @@ AGGREGATES: dict[str, str] = {
     "progress": "progress",
     "lane_kept_rate": "lane_kept",
 }
-LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane")
+LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane", "speed_mean")
 PIECE_FIGURES = (*LANE_FIGURES, "share", "loss_share")
 # every key lane_statistics returns, in order (the lane columns of episodes.csv, summary.json and the table)
-LANE_KEYS = (*LANE_FIGURES[:3], *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
+LANE_KEYS = (*LANE_FIGURES[:3], "speed_mean", *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
 
 
-def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarray,
-                    piece: np.ndarray) -> dict[str, float]:
+def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarray, piece: np.ndarray,
+                    speed: np.ndarray) -> dict[str, float]:
     """Where the lane is lost, from per-sample arrays (module docstring): :data:`LANE_KEYS` -> value.
 
     ``offset`` signed [m] (+ = left), ``body_in`` / ``centre_in`` bool, ``piece`` an index into
-    :data:`ROAD_PIECES`. A piece never driven gets NaN figures and share 0.
+    :data:`ROAD_PIECES`, ``speed`` [m/s]. A piece never driven gets NaN figures and share 0.
     """
-    offset, piece = np.asarray(offset, np.float64), np.asarray(piece)
+    offset, piece, speed = np.asarray(offset, np.float64), np.asarray(piece), np.asarray(speed, np.float64)
     body_in, centre_in = np.asarray(body_in, bool), np.asarray(centre_in, bool)
 
     def figures(mask: np.ndarray) -> dict[str, float]:
@@ -76,7 +76,7 @@ def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarr
         magnitude = np.abs(offset[mask])
         return {"offset_mean": float(offset[mask].mean()), "offset_abs_mean": float(magnitude.mean()),
                 "offset_abs_p95": float(np.percentile(magnitude, 95)), "in_lane": float(body_in[mask].mean()),
-                "centre_in_lane": float(centre_in[mask].mean())}
+                "centre_in_lane": float(centre_in[mask].mean()), "speed_mean": float(speed[mask].mean())}
 
     total, lost = max(offset.size, 1), int((~body_in).sum())
     stats = {key: value for key, value in figures(np.ones(offset.shape, bool)).items() if key in LANE_KEYS}
@@ -97,17 +97,18 @@ class LaneSamples:
     body_in: list[bool] = dataclasses.field(default_factory=list)
     centre_in: list[bool] = dataclasses.field(default_factory=list)
     piece: list[int] = dataclasses.field(default_factory=list)  # index into ROAD_PIECES
+    speed: list[float] = dataclasses.field(default_factory=list)  # [m/s]
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The samples as numpy arrays (float32 / bool / int8), keyed by field name."""
         return {"progress": np.asarray(self.progress, np.float32), "offset": np.asarray(self.offset, np.float32),
                 "body_in": np.asarray(self.body_in, bool), "centre_in": np.asarray(self.centre_in, bool),
-                "piece": np.asarray(self.piece, np.int8)}
+                "piece": np.asarray(self.piece, np.int8), "speed": np.asarray(self.speed, np.float32)}
 
     def statistics(self) -> dict[str, float]:
         """:func:`lane_statistics` of these samples."""
         a = self.arrays()
-        return lane_statistics(a["offset"], a["body_in"], a["centre_in"], a["piece"])
+        return lane_statistics(a["offset"], a["body_in"], a["centre_in"], a["piece"], a["speed"])
 
 
 @dataclass
@@ -130,7 +131,6 @@ class EpisodeResult:
     failure_progress_m: float  # [m] at the first failure (= progress_m when none)
     steps: int  # policy steps
     sim_time: float  # [s]
-    mean_speed: float  # [m/s]
     wall_s: float  # wall-clock seconds of the episode
     policy_ms: float  # mean wall ms per policy call (model forward, oracle lookup, ...)
     lane_kept: int  # 1 if the car centre never left the route lane (the paper's per-trajectory in-lane)

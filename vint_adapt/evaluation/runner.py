@@ -140,6 +140,7 @@ class Policy:
     name = "policy"
     goal: str | None = None
     policy_hz = 4
+    waypoint_dt = 0.25  # [s] between consecutive waypoints: their spacing over it is the speed they ask for
     steer: Any = None
 
     def reset(self, env: Any) -> None:
@@ -154,8 +155,8 @@ class OraclePolicy(Policy):
 
     name, goal = "oracle", "route"
 
-    def __init__(self, spacing: float, horizon: int = 5) -> None:
-        self.spacing, self.horizon = float(spacing), int(horizon)
+    def __init__(self, spacing: float, horizon: int = 5, waypoint_dt: float = 0.25) -> None:
+        self.spacing, self.horizon, self.waypoint_dt = float(spacing), int(horizon), float(waypoint_dt)
 
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
         route = env.route
@@ -171,8 +172,8 @@ class StraightPolicy(Policy):
 
     name, goal = "straight", "route"
 
-    def __init__(self, spacing: float, horizon: int = 5) -> None:
-        self.spacing, self.horizon = float(spacing), int(horizon)
+    def __init__(self, spacing: float, horizon: int = 5, waypoint_dt: float = 0.25) -> None:
+        self.spacing, self.horizon, self.waypoint_dt = float(spacing), int(horizon), float(waypoint_dt)
 
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
         return np.stack([self.spacing * np.arange(1, self.horizon + 1), np.zeros(self.horizon)], axis=1)
@@ -206,7 +207,7 @@ class ModelPolicy(Policy):
 
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
                  goal_horizon_s: float = GOAL_HORIZON_S, goal_name: str | None = None, cache: bool = True,
-                 policy_hz: int = 4, goal_pace: str = "route") -> None:
+                 policy_hz: int = 4, goal_pace: str = "route", waypoint_spacing: int = 1) -> None:
         self.model = model.eval()
         self.spec = spec
         self.goal = goal_name or getattr(spec, "name", None)
@@ -214,6 +215,7 @@ class ModelPolicy(Policy):
         self.goals = GoalProvider(spec, normalizer, cruise_speed, goal_horizon_s, goal_pace)
         self.context = int(model.context_size) + 1
         self.policy_hz = int(policy_hz)
+        self.waypoint_dt = int(waypoint_spacing) / self.policy_hz
         self.stepper = None
         if cache:
             try:
@@ -280,7 +282,6 @@ class _Recorder:
         self.controller = controller
         self._extent = half_extent_across
         self.lane = LaneSamples()
-        self.speed_sum = 0.0
 
     def __call__(self, env: Any) -> np.ndarray:
         offset = float(env.lateral_offset)
@@ -292,7 +293,7 @@ class _Recorder:
         lane.body_in.append(abs(offset) + across <= half_width)
         lane.centre_in.append(abs(offset) <= half_width)
         lane.piece.append(int(env.route.piece[env.route_sample]))
-        self.speed_sum += float(env.ego.speed)
+        lane.speed.append(float(env.ego.speed))
         return self.controller(env)
 
     @property
@@ -364,7 +365,7 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
         centre_in_lane=float(lane["centre_in"].sum() / n),
         progress=float(np.clip(progress_m / length, 0.0, 1.0)), progress_m=progress_m,
         failure_progress_m=progress_m if failure_progress is None else failure_progress, steps=steps,
-        sim_time=float(info["time"]), mean_speed=recorder.speed_sum / n,
+        sim_time=float(info["time"]),
         wall_s=time.perf_counter() - start, policy_ms=1000.0 * policy_time / max(steps, 1),
         lane_kept=int(bool(lane["centre_in"].all())), lane=recorder.lane.statistics(),
     )
@@ -403,7 +404,8 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
     # a model drives the town through the camera it was trained with
     config = resolve_town_config(config, meta.get("camera"))
     env = make_env(config, settings, getattr(policy, "policy_hz", 4))
-    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
+    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller,
+                                    waypoint_dt=policy.waypoint_dt)
     metrics = EvalMetrics()
     results: list[EpisodeResult] = []
     traces: list[EpisodeTrace] = []
@@ -450,8 +452,9 @@ def pooled_lane_statistics(traces: list[EpisodeTrace]) -> dict[str, float]:
     """:func:`lane_statistics` over every simulation step of every episode (time-weighted, not per episode)."""
     if not traces:
         return dict.fromkeys(LANE_KEYS, float("nan"))
-    pooled = {key: np.concatenate([t.lane[key] for t in traces]) for key in ("offset", "body_in", "centre_in", "piece")}
-    return lane_statistics(pooled["offset"], pooled["body_in"], pooled["centre_in"], pooled["piece"])
+    pooled = {key: np.concatenate([t.lane[key] for t in traces])
+              for key in ("offset", "body_in", "centre_in", "piece", "speed")}
+    return lane_statistics(**pooled)
 
 
 def write_lane_samples(path: Path, traces: list[EpisodeTrace]) -> Path:
@@ -484,11 +487,12 @@ def resolve_checkpoint(path: str | Path) -> Path:
 def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_spacing: int = 1,
                 cache: bool = True) -> tuple[Policy, dict[str, Any]]:
     """``"oracle"`` / ``"straight"`` / ``"autopilot"`` / a model file or run directory -> (policy, summary meta)."""
-    spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)
+    spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)  # cruise speed, at the data's rate
+    dt = int(waypoint_spacing) / DATA_FPS
     if kind_or_path == "oracle":
-        return OraclePolicy(spacing, settings.oracle_horizon), {}
+        return OraclePolicy(spacing, settings.oracle_horizon, dt), {}
     if kind_or_path == "straight":
-        return StraightPolicy(spacing, settings.oracle_horizon), {}
+        return StraightPolicy(spacing, settings.oracle_horizon, dt), {}
     if kind_or_path == "autopilot":
         return AutopilotPolicy(), {}
     from vint_adapt.checkpoint import load_checkpoint
@@ -502,13 +506,14 @@ def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_s
     spec = get_task(goal)()
     metric = payload.get("metric_waypoint_spacing")
     metric = float(metric) if metric is not None else float(town.cruise_speed) / DATA_FPS
-    normalizer = metric * int(payload.get("waypoint_spacing") or waypoint_spacing)
+    model_spacing = int(payload.get("waypoint_spacing") or waypoint_spacing)
+    normalizer = metric * model_spacing
     fps = payload.get("fps") or DATA_FPS
     policy_hz = int(round(float(fps)))
     if policy_hz <= 0 or SIM_HZ % policy_hz or abs(float(fps) - policy_hz) > 1e-6:
         raise ValueError(f"{path}: model fps {fps} is not a divisor of the {SIM_HZ} Hz simulation")
     policy = ModelPolicy(model, spec, normalizer, town.cruise_speed, settings.goal_horizon_s, goal, cache=cache,
-                         policy_hz=policy_hz, goal_pace=settings.goal_pace)
+                         policy_hz=policy_hz, goal_pace=settings.goal_pace, waypoint_spacing=model_spacing)
     return policy, {"checkpoint": str(path), "task": payload.get("task"), "camera": payload.get("camera")}
 
 
