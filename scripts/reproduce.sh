@@ -126,3 +126,37 @@ for seed in 3 4; do
 done
 "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.02 seed=3 $COMMON50 hydra.run.dir="$S5/scratch_gps_s3"
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" "$S5" --out results/table.csv --plot --notebook
+
+# ---- session 6 (issue 16): where the lane is lost; settings chosen on the `val` town, `test` evaluated once.
+# Scratch GPS on 4 target trajectories (0.06 h), 800 steps, 3 seeds; the forward-camera variant and the
+# junction-recovery data variant on seed 0; every choice (goal pace, controller look-ahead, goal horizon,
+# speed from waypoints, camera) on val with 20 episodes; the final models on test with 50.
+S6="${STUDY6_DIR:-outputs/s6}"
+TRAIN6="task=scratch task.goal=position adapter.name=gps data.hours=0.06 env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 +trainer.check_val_every_n_epoch=10 logger.wandb=false trainer.enable_progress_bar=false task.evaluate_after=false"
+for seed in 0 1 2; do
+    "$PY" -m vint_adapt $TRAIN6 seed=$seed hydra.run.dir="$S6/scratch_gps_4traj_s$seed"
+done
+"$PY" -m vint_adapt $TRAIN6 seed=0 data.camera=forward hydra.run.dir="$S6/scratch_gps_4traj_fwd_s0"
+"$PY" -m vint_adapt task=evaluate policy=oracle env=val eval.episodes=20 logger.wandb=false hydra.run.dir="$S6/eval_val/oracle"
+"$PY" -m vint_adapt task=evaluate policy=autopilot env=val eval.episodes=20 logger.wandb=false hydra.run.dir="$S6/eval_val/autopilot"
+V6="env=val eval.episodes=20 logger.wandb=false"
+"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.goal_pace=cruise hydra.run.dir="$S6/eval_val/scratch_topdown_cruise"
+"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 hydra.run.dir="$S6/eval_val/scratch_topdown_route"
+# the settings probed on val (kept out of the committed table: each is the seed-0 model under another setting)
+P6="${S6}_probes"
+"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.speed_from_waypoints=true hydra.run.dir="$P6/eval_val/scratch_topdown_route_wpspeed"
+for o in eval.lookahead_min=2.0 eval.lookahead_min=4.0 eval.goal_horizon_s=1.25 eval.goal_horizon_s=1.75; do
+    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.pictures=false $o hydra.run.dir="$P6/eval_val/probe_${o//[=.]/_}"
+done
+"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_fwd_s0" $V6 hydra.run.dir="$S6/eval_val/scratch_forward_route"
+for seed in 1 2; do
+    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s$seed" $V6 hydra.run.dir="$S6/eval_val/scratch_topdown_route_s$seed"
+done
+# the final models, once each, in the held-out test town
+for job in scratch_gps_4traj_s0 scratch_gps_4traj_s1 scratch_gps_4traj_s2; do
+    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/$job" env=test eval.episodes=50 logger.wandb=false hydra.run.dir="$S6/eval_test/$job"
+done
+for policy in oracle autopilot straight; do
+    "$PY" -m vint_adapt task=evaluate policy=$policy env=test eval.episodes=50 logger.wandb=false hydra.run.dir="$S6/eval_test/$policy"
+done
+"$PY" -m vint_adapt.results "$S6" --out results/table_session6.csv

@@ -196,3 +196,59 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     cfg.checkpoint = str(tmp_path / "nope")
     with pytest.raises(FileNotFoundError, match="model"):
         evaluate_from_config(cfg, checkpoint=None, out_dir=tmp_path)
+
+
+def test_a_model_drives_with_the_camera_it_was_trained_with(tmp_path):
+    from vint_adapt.model.vint import ViNT
+    from vint_adapt.training.build import build_goal_encoder, save_model
+
+    torch.manual_seed(0)
+    model = ViNT(**TINY_VINT)
+    model.set_goal_encoder(build_goal_encoder("gps", {}, model))
+    short = EvalSettings(episodes=1, seed=7, route_length=60.0, max_steps=4, pictures=True)
+    for camera in ("forward", None):  # None: a file from before the option (the town's own camera, top-down)
+        path = save_model(tmp_path / f"{camera}.pt", model, {"name": "gps", "kwargs": {}}, task="gps_adapt",
+                          goal="position", waypoint_spacing=1, metric_waypoint_spacing=2.0, fps=4.0, camera=camera)
+        summary = evaluate("val", str(path), short, tmp_path / f"eval_{camera}")
+        assert summary["camera"] == (camera or "topdown") and summary["town"] == "val"
+        assert (tmp_path / f"eval_{camera}" / "frames.png").is_file()
+
+
+def test_run_camera_and_its_checks():
+    from omegaconf import OmegaConf
+
+    from vint_adapt.config import validate
+    from vint_adapt.datasets import run_camera
+
+    cfg = OmegaConf.create({"data": {"root": None, "towns": ["source_grid", "source_wide"], "camera": None},
+                            "env": "target"})
+    assert run_camera(cfg) == "topdown"
+    cfg.data.camera = "forward"
+    assert run_camera(cfg) == "forward"
+    cfg.data.towns = []
+    assert run_camera(cfg) == "forward"
+    cfg.data.camera = None
+    cfg.env = {**load_town_config_dict("target"), "camera": "forward"}
+    cfg.data.towns = ["source_grid", cfg.env]
+    with pytest.raises(ValueError, match="mix cameras"):
+        run_camera(cfg)
+    for override, key in (("data.camera=fisheye", "data.camera"), ("eval.goal_pace=sprint", "eval.goal_pace")):
+        with pytest.raises(ValueError, match=key):
+            validate(compose_config(override))
+
+
+def compose_config(*overrides: str):
+    """The root config as Hydra composes it for ``python -m vint_adapt <overrides>`` (no job is run)."""
+    from hydra import compose, initialize_config_dir
+
+    from vint_adapt.config import register_configs
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def load_town_config_dict(name):
+    from vint_adapt.sim.towns import load_town_config
+
+    return load_town_config(name).to_dict()

@@ -274,3 +274,17 @@ def test_rows_of_different_backbones_are_never_averaged_together() -> None:
                  "train_hours": 0.55}
     assert "Pretraining" in paper_table([*rows, zero_shot])[-1]["method"]  # listed in the table ...
     assert "image" not in success_curves([*rows, zero_shot])  # ... but no point on a target-data curve
+
+
+def test_written_paths_inside_the_working_directory_are_relative(tmp_path, monkeypatch):
+    from vint_adapt.results import portable_path
+
+    monkeypatch.chdir(tmp_path)
+    inside, outside = tmp_path / "outputs" / "run" / "model.pt", Path("/elsewhere/model.pt")
+    row = {key: None for key in COLUMNS}
+    row.update(job_dir=str(inside.parent), model=str(inside), backbone=str(outside), method="m", success=0.5)
+    write_csv([row], tmp_path / "t.csv")
+    written = read_csv(tmp_path / "t.csv")[0]
+    assert written["job_dir"] == "outputs/run" and written["model"] == "outputs/run/model.pt"
+    assert written["backbone"] == "/elsewhere/model.pt"  # outside: kept as it is
+    assert portable_path(None) is None and portable_path("rel/x") == "rel/x"

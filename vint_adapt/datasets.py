@@ -74,6 +74,13 @@ def hours_of(trajectories: Sequence[Trajectory]) -> float:
     return float(sum(len(t) / t.fps for t in trajectories) / 3600.0)
 
 
+def run_towns(cfg: Any) -> list[Any]:
+    """The towns a training run collects and reads: ``data.towns``, else the selected ``env`` (names or dicts)."""
+    towns = [OmegaConf.to_container(t, resolve=True) if OmegaConf.is_config(t) else t for t in cfg.data.towns]
+    env = OmegaConf.to_container(cfg.env, resolve=True) if OmegaConf.is_config(cfg.env) else cfg.env
+    return towns or [env]
+
+
 def run_camera(cfg: Any) -> str | None:
     """The camera a training run's frames come from: ``data.camera``, else its towns' own (None for a user's
     ``data.root`` dataset). Towns with different cameras in one run are an error."""
@@ -81,8 +88,7 @@ def run_camera(cfg: Any) -> str | None:
 
     if cfg.data.root:
         return cfg.data.camera
-    towns = list(cfg.data.towns) or [OmegaConf.to_container(cfg.env, resolve=True)]
-    cameras = {resolve_town_config(town, cfg.data.camera).camera for town in towns}
+    cameras = {resolve_town_config(town, cfg.data.camera).camera for town in run_towns(cfg)}
     if len(cameras) > 1:
         raise ValueError(f"data.towns mix cameras {sorted(cameras)}: set data.camera=<one of them> for the run")
     return cameras.pop()
@@ -97,10 +103,9 @@ def load_run_data(cfg: Any) -> tuple[list[Trajectory], list[Trajectory], list[st
     if cfg.data.root:
         roots = [Path(cfg.data.root)]
     else:
-        towns = list(cfg.data.towns) or [OmegaConf.to_container(cfg.env, resolve=True)]
         roots = [
             ensure_town_dataset(cache, town, cfg.data.pool_hours, cfg.data.collect_seed, camera=cfg.data.camera)
-            for town in towns
+            for town in run_towns(cfg)
         ]
     train, val = [], []
     for root in roots:

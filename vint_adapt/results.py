@@ -298,15 +298,28 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
+PATH_COLUMNS = ("job_dir", "model", "backbone")
+
+
+def portable_path(value: Any) -> Any:
+    """An absolute path inside the working directory as a relative one, so a written table names no machine."""
+    if not value or not os.path.isabs(str(value)):
+        return value
+    relative = os.path.relpath(str(value))
+    return value if relative.startswith("..") else relative
+
+
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Write ``rows`` with the :data:`COLUMNS` header (missing values as empty cells); returns the path."""
+    """Write ``rows`` with the :data:`COLUMNS` header (missing values as empty cells, paths inside the working
+    directory relative to it); returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(COLUMNS), extrasaction="ignore")
         writer.writeheader()
         for row in rows:
-            writer.writerow({key: _cell(row.get(key)) for key in COLUMNS})
+            values = {key: portable_path(row.get(key)) if key in PATH_COLUMNS else row.get(key) for key in COLUMNS}
+            writer.writerow({key: _cell(value) for key, value in values.items()})
     return path
 
 

@@ -170,7 +170,7 @@ def lateral_offset_picture(runs: Mapping[str, str | Path], episode: int, path: s
     handles = [plt.Rectangle((0, 0), 1, 1, color=c, ec="0.6") for c in PIECE_SHADES.values()]
     lines, labels = ax.get_legend_handles_labels()
     ax.legend(lines + handles, labels + list(PIECE_SHADES), loc="upper center", bbox_to_anchor=(0.5, -0.18),
-              ncol=len(labels) + len(handles), fontsize=8, frameon=False)
+              ncol=min(4, len(labels) + len(handles)), fontsize=8, frameon=False)
     ax.set_xlabel("route progress [m]")
     ax.set_ylabel("lateral offset [m] (+ left)")
     ax.set_title(f"episode {episode}")
