@@ -70,8 +70,8 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, 
         for key in EVAL_METRICS:  # a road piece one short episode never drove has an empty cell
             value = summary["evaluation"][key]
             assert row[key] == pytest.approx(value) if not math.isnan(value) else row[key] is None, key
-            if "offset" not in key and row[key] is not None:  # fractions; offsets are signed metres
-                assert 0.0 <= row[key] <= 1.0, key
+            if not any(unit in key for unit in ("offset", "speed")) and row[key] is not None:  # fractions
+                assert 0.0 <= row[key] <= 1.0, key  # (offsets are signed metres, speeds m/s)
         assert row["trainable_params"] == summary["trainable_params"] <= row["total_params"]
         assert row["train_seconds"] > 0
     labels = {r["task"]: (r["method"], r["family"], r["goal"], r["adapter"], r["init"]) for r in rows}
