@@ -191,7 +191,8 @@ def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, w
     job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
     trained = json.loads((job / "summary.json").read_text())
     again = tmp_path / "eval_again"
-    run_cli("task=evaluate", f"checkpoint={job}", "env=test", "eval.episodes=2", "eval.max_steps=10", "eval.route_length=40",
+    # in the town the jobs evaluated themselves in (eval.env's default, val)
+    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10", "eval.route_length=40",
             "eval.pictures=false", "logger.wandb=false", f"paths.cache_dir={workspace / '.cache'}",
             f"hydra.run.dir={again}", cwd=workspace)
     rows = collect_rows([sweep, again])
