@@ -22,9 +22,9 @@ route lane (``lane_kept``), named apart from ``in_lane``, the fraction of *time*
 Where the lane is lost (:func:`lane_statistics`, per episode in ``episodes.csv`` and pooled over every
 simulation step of every episode in ``summary.json``): the signed lateral offset from the route lane's centre
 (``offset_mean``, positive = left of the route direction, the world / robot-frame sign), ``offset_abs_mean``,
-``offset_abs_p95``, ``speed_mean``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece (:data:`ROAD_PIECES`:
-``straight`` road, ``curve`` = a road's circular arc, ``junction`` = a connector through a junction, turning
-or not) as ``<piece>_<figure>``, with ``<piece>_share`` (its share of the driving time) and
+``offset_abs_p95``, ``speed_mean``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece
+(:data:`ROAD_PIECES`: ``straight`` road, ``curve`` = a road's circular arc, ``junction`` = a connector through a
+junction, turning or not) as ``<piece>_<figure>``, with ``<piece>_share`` (its share of the driving time) and
 ``<piece>_loss_share`` (its share of the time the body was out of the lane).
 """
 
@@ -57,7 +57,8 @@ AGGREGATES: dict[str, str] = {
 LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane", "speed_mean")
 PIECE_FIGURES = (*LANE_FIGURES, "share", "loss_share")
 # every key lane_statistics returns, in order (the lane columns of episodes.csv, summary.json and the table)
-LANE_KEYS = (*LANE_FIGURES[:3], "speed_mean", *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
+LANE_KEYS = (*LANE_FIGURES[:3], "speed_mean",
+             *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
 
 
 def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarray, piece: np.ndarray,

@@ -17,13 +17,13 @@ its waypoints are un-normalised with the model file's ``metric_waypoint_spacing 
 tracked by :class:`~vint_adapt.evaluation.controller.WaypointController` on every simulation step.
 
 Town: with ``task=evaluate`` the town is ``env=`` (``cfg.env``); after training it is ``eval.env``
-(default ``test``, the held-out town; null = the training ``env``).
+(default ``val``, the validation town; null = the training ``env``; ``test`` is evaluated on purpose).
 
 Files written into ``out_dir``: ``summary.json`` (schema below), ``episodes.csv``
 (:class:`~vint_adapt.evaluation.metrics.EpisodeResult` rows), ``lane_samples.npz`` (each episode's lateral
-offset, in-lane flags and road piece at every simulation step: :func:`read_lane_samples`), and with ``eval.pictures``: ``rollout.png``
-(map, routes, driven paths, failures marked), ``frames.png`` + ``frames.gif`` (first episode's egocentric
-view with the predicted waypoints).
+offset, in-lane flags, road piece and speed at every simulation step: :func:`read_lane_samples`), and with
+``eval.pictures``: ``rollout.png`` (map, routes, driven paths, failures marked), ``frames.png`` +
+``frames.gif`` (first episode's egocentric view with the predicted waypoints).
 
 Summary keys (stable; :data:`SUMMARY_KEYS`):
 
@@ -75,10 +75,10 @@ from vint_adapt.geometry import sim_to_world, to_robot_frame
 
 SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
-    "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed", "max_steps",
-    "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate",
-    "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *LANE_KEYS, "steps", "steps_per_s", "policy_ms",
-    "wall_s", "settings", "files",
+    "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed",
+    "max_steps", "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate",
+    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *LANE_KEYS, "steps",
+    "steps_per_s", "policy_ms", "wall_s", "settings", "files",
 )
 DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = cruise_speed / DATA_FPS
 SIM_HZ = 20
