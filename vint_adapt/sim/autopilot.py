@@ -25,23 +25,6 @@ def curve_speed(curvature: np.ndarray, cruise_speed: float, max_lateral_accel: f
     return np.minimum(np.sqrt(max_lateral_accel / np.maximum(kappa, 1e-6)), cruise_speed)
 
 
-def route_pace(route, cruise_speed: float, max_lateral_accel: float,  # noqa: ANN001 - a sim.route.Route
-               comfort_decel: float = 2.5) -> np.ndarray:
-    """Seconds the autopilot takes from the route start to each route sample (``[N]``, non-decreasing).
-
-    Its speed plan without traffic: the curve speed limit of every sample ahead, reached by braking at
-    ``comfort_decel`` (:meth:`RouteAutopilot._acceleration`); the time to accelerate back is left out. So a
-    goal "1.5 s ahead" means what it meant in the collected data, where the car slows into turns.
-    """
-    limit = curve_speed(route.curvature, cruise_speed, max_lateral_accel)
-    # backward pass: v(s)^2 <= v(s')^2 + 2 a (s' - s) for every s' ahead
-    speed = limit.copy()
-    for i in range(len(speed) - 2, -1, -1):
-        speed[i] = min(speed[i], np.sqrt(speed[i + 1] ** 2 + 2 * comfort_decel * (route.s[i + 1] - route.s[i])))
-    step = np.diff(route.s) / np.maximum(0.5 * (speed[1:] + speed[:-1]), 0.1)
-    return np.concatenate([[0.0], np.cumsum(step)])
-
-
 @dataclass
 class RouteAutopilot:
     """Path following + speed planning along ``env.route`` (called once per simulation step)."""
@@ -130,6 +113,23 @@ class RouteAutopilot:
                     best, best_speed = float(gap), along
                 break
         return best, best_speed
+
+
+def route_pace(route, cruise_speed: float, max_lateral_accel: float,  # noqa: ANN001 - a sim.route.Route
+               comfort_decel: float = RouteAutopilot.comfort_decel) -> np.ndarray:
+    """Seconds the autopilot takes from the route start to each route sample (``[N]``, non-decreasing).
+
+    Its speed plan without traffic: the curve speed limit of every sample ahead, reached by braking at
+    ``comfort_decel`` (:meth:`RouteAutopilot._acceleration`); the time to accelerate back is left out. So a
+    goal "1.5 s ahead" means what it meant in the collected data, where the car slows into turns.
+    """
+    limit = curve_speed(route.curvature, cruise_speed, max_lateral_accel)
+    # backward pass: v(s)^2 <= v(s')^2 + 2 a (s' - s) for every s' ahead
+    speed = limit.copy()
+    for i in range(len(speed) - 2, -1, -1):
+        speed[i] = min(speed[i], np.sqrt(speed[i + 1] ** 2 + 2 * comfort_decel * (route.s[i + 1] - route.s[i])))
+    step = np.diff(route.s) / np.maximum(0.5 * (speed[1:] + speed[:-1]), 0.1)
+    return np.concatenate([[0.0], np.cumsum(step)])
 
 
 @dataclass
