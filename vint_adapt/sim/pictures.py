@@ -1,6 +1,6 @@
 """Write a PNG map of each town (with one autopilot route drawn on it) and a strip of egocentric frames.
 
-Usage: ``python -m vint_adapt.sim.pictures --out docs/ [--towns target test ...]``
+Usage: ``python -m vint_adapt.sim.pictures --out docs/ [--towns target test ...] [--camera forward]``
 """
 
 from __future__ import annotations
@@ -12,18 +12,21 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from vint_adapt.sim.towns import CONF_DIR, Town, load_town_config
+from vint_adapt.sim.towns import CONF_DIR, Town, load_town_config, resolve_town_config
 
 MAP_PIXELS = 900  # longest side of a map picture
 
 
-def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: int = 0) -> list[Path]:
-    """Drive one route in town ``name``; write ``town_<name>.png`` (map + route) and ``frames_<name>.png``."""
+def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: int = 0,
+                  camera: str | None = None) -> list[Path]:
+    """Drive one route in town ``name``; write ``town_<name>.png`` (map + route) and ``frames_<name>.png``
+    (``frames_<name>_<camera>.png`` when another ``camera`` than the town's own is asked for)."""
     from vint_adapt.sim.autopilot import RouteAutopilot
     from vint_adapt.sim.env import TownEnv
     from vint_adapt.sim.raster import rasterize
 
-    env = TownEnv(load_town_config(name), traffic=True, max_steps=None, min_route_length=250.0)
+    config = load_town_config(name)
+    env = TownEnv(resolve_town_config(config, camera), traffic=True, max_steps=None, min_route_length=250.0)
     obs, _ = env.reset(seed=seed)
     autopilot = RouteAutopilot()
     shots = [obs]
@@ -47,7 +50,8 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
     draw.text((10, 10), f"{cfg.name} ({cfg.role}); route: {', '.join(env.town.commands(env.route.lanes))}",
               fill=(0, 0, 0))
     out.mkdir(parents=True, exist_ok=True)
-    map_path, strip_path = out / f"town_{name}.png", out / f"frames_{name}.png"
+    suffix = f"_{camera}" if camera and camera != config.camera else ""
+    map_path, strip_path = out / f"town_{name}.png", out / f"frames_{name}{suffix}.png"
     image.save(map_path)
     h, w = shots[0].shape[:2]
     cols, pad, zoom = 8, 4, 2
@@ -66,9 +70,10 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("docs"))
     parser.add_argument("--towns", nargs="*", default=sorted(p.stem for p in CONF_DIR.glob("*.yaml")))
+    parser.add_argument("--camera", default=None, help="topdown | forward (default: each town's own)")
     args = parser.parse_args(argv)
     for name in args.towns:
-        for path in town_pictures(name, args.out):
+        for path in town_pictures(name, args.out, camera=args.camera):
             print(path)
 
 
