@@ -145,3 +145,16 @@ def test_forward_vehicles_have_height_and_occlude(forward):
 def test_unknown_camera_is_a_clear_error():
     with pytest.raises(ValueError, match="camera must be one of"):
         dataclasses.replace(load_town_config("target"), camera="fisheye")
+
+
+def test_town_pictures_through_another_camera(tmp_path):
+    from PIL import Image
+
+    from vint_adapt.sim.pictures import town_pictures
+
+    paths = town_pictures("val", tmp_path, frames=3, every=2, camera="forward")
+    assert [p.name for p in paths] == ["town_val.png", "frames_val_forward.png"]
+    first = np.asarray(Image.open(paths[1]).convert("RGB"))[10:30, 10:170]  # top of the first frame (x2 zoom)
+    sky = first.reshape(-1, 3).mean(axis=0)
+    assert sky[2] > sky[0] + 40  # the forward view's sky
+    assert [p.name for p in town_pictures("val", tmp_path, frames=2, every=2)][1] == "frames_val.png"
