@@ -152,8 +152,15 @@ done
 for seed in 1 2; do
     "$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s$seed" $V6 hydra.run.dir="$S6/eval_val/scratch_topdown_route_s$seed"
 done
+# routing commands and image goals from scratch (seed 0), same data and budget
+TRAIN6_ANY="${TRAIN6/task.goal=position adapter.name=gps /}"
+"$PY" -m vint_adapt $TRAIN6_ANY task.goal=routing adapter.name=command seed=0 hydra.run.dir="$S6/scratch_routing_4traj_s0"
+"$PY" -m vint_adapt $TRAIN6_ANY seed=0 hydra.run.dir="$S6/scratch_image_4traj_s0"
+for job in scratch_routing_4traj_s0 scratch_image_4traj_s0; do
+    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/$job" $V6 hydra.run.dir="$S6/eval_val/$job"
+done
 # the final models, once each, in the held-out test town
-for job in scratch_gps_4traj_s0 scratch_gps_4traj_s1 scratch_gps_4traj_s2; do
+for job in scratch_gps_4traj_s0 scratch_gps_4traj_s1 scratch_gps_4traj_s2 scratch_routing_4traj_s0 scratch_image_4traj_s0; do
     "$PY" -m vint_adapt task=evaluate checkpoint="$S6/$job" env=test eval.episodes=50 logger.wandb=false hydra.run.dir="$S6/eval_test/$job"
 done
 for policy in oracle autopilot straight; do
