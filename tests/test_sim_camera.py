@@ -143,6 +143,10 @@ def test_forward_vehicles_have_height_and_occlude(forward):
 
 
 def test_unknown_camera_is_a_clear_error():
+    from vint_adapt.sim.camera import CAMERA_CLASSES
+    from vint_adapt.sim.towns import CAMERAS
+
+    assert set(CAMERA_CLASSES) == set(CAMERAS)  # every camera a town may name has its class
     with pytest.raises(ValueError, match="camera must be one of"):
         dataclasses.replace(load_town_config("target"), camera="fisheye")
 

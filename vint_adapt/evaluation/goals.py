@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from vint_adapt.geometry import sim_to_world
+from vint_adapt.sim.autopilot import route_pace
 from vint_adapt.data.transforms import normalize_frames
 from vint_adapt.tasks.base import GoalContext, TaskSpec
 
@@ -74,8 +75,6 @@ class GoalProvider:
         """Route arc length of the goal now (module docstring: ``horizon_s`` ahead at the chosen pace)."""
         if self.pace == "cruise":
             return float(env.progress) + self.horizon_m
-        from vint_adapt.sim.autopilot import route_pace
-
         route = env.route
         if self._pace_of is None or self._pace_of[0] is not route or len(self._pace_of[1]) != len(route.s):
             self._pace_of = (route, route_pace(route, env.config.cruise_speed, env.config.max_lateral_accel))

@@ -22,7 +22,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from vint_adapt.sim.raster import MapRaster, rasterize
-from vint_adapt.sim.towns import CAMERAS, Town
+from vint_adapt.sim.towns import Town
 
 SUPERSAMPLE = 2
 EGO_ROW_FRACTION = 0.78  # top-down: the ego's row, as a fraction of the frame height from the top
@@ -32,7 +32,7 @@ FORWARD_PITCH = np.deg2rad(18.0)  # optical axis below the horizontal
 FORWARD_MOUNT = 0.5  # [m] ahead of the car's centre (the driver's seat of a 4.5 m car, roughly)
 FORWARD_RESOLUTION = 0.1  # [m] per raster pixel: the road close ahead spans many output pixels
 FORWARD_RANGE = 80.0  # [m] ground farther than this fades into the horizon colour
-OBJECT_HEIGHT = {"vehicle": 1.5, "ego": 1.5, "obstacle": 1.5}  # [m]
+OBJECT_HEIGHT = {"vehicle": 1.5, "obstacle": 1.5}  # [m] (the ego is not drawn: the camera sits inside it)
 SKY_TOP, SKY_HORIZON = np.array([110.0, 150.0, 215.0]), np.array([200.0, 215.0, 235.0])
 
 Objects = Iterable[tuple[np.ndarray, float, float, float, str]]
@@ -207,15 +207,12 @@ class ForwardCamera(_MapCamera):
         (points behind the camera come out as NaN)."""
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         fwd, right = points[:, 0] - FORWARD_MOUNT, -points[:, 1]
-        pix = self._pixels(np.where(fwd > 0.1, fwd, np.nan), right, np.zeros(len(points))) / SUPERSAMPLE
-        return pix
+        return self._pixels(np.where(fwd > 0.1, fwd, np.nan), right, np.zeros(len(points))) / SUPERSAMPLE
 
 
 def make_camera(town: Town, image_size: tuple[int, int] = (64, 85)) -> TopDownCamera | ForwardCamera:
-    """The camera the town's config names (``camera: topdown | forward``)."""
-    kind = town.config.camera
-    if kind == "topdown":
-        return TopDownCamera(town, image_size)
-    if kind == "forward":
-        return ForwardCamera(town, image_size)
-    raise ValueError(f"town '{town.config.name}': camera must be one of {CAMERAS}, got '{kind}'")
+    """The camera the town's config names (``camera: topdown | forward``; TownConfig checks the name)."""
+    return CAMERA_CLASSES[town.config.camera](town, image_size)
+
+
+CAMERA_CLASSES = {"topdown": TopDownCamera, "forward": ForwardCamera}  # one per name of sim.towns.CAMERAS
