@@ -62,10 +62,12 @@ def workspace(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def tiny_backbone(workspace: Path) -> Path:
-    """A tiny ViNT 'pretrained' for 2 steps on the source towns by ``task=pretrain`` (model.pt path)."""
+    """A tiny ViNT 'pretrained' for 2 steps by ``task=pretrain`` (the shipped recipe: window groups, colour
+    jitter) on two of its generated source towns (model.pt path)."""
     run_dir = workspace / "pretrain_run"
     # seed 1: a different random init from the scratch runs (seed 0) of the tests
-    run_cli("task=pretrain", *TINY, "seed=1", f"hydra.run.dir={run_dir}", f"paths.cache_dir={workspace / '.cache'}", cwd=workspace)
+    run_cli("task=pretrain", *TINY, "data.towns=[generated:0-1]", "seed=1", f"hydra.run.dir={run_dir}",
+            f"paths.cache_dir={workspace / '.cache'}", cwd=workspace)
     path = run_dir / "model.pt"
     assert path.is_file()
     return path

@@ -62,6 +62,9 @@ class DataConfig:
     fraction: Optional[float] = None  # or this fraction of the trajectories
     collect_seed: int = 0
     batch_size: int = 16
+    # k > 1: batches of runs of k consecutive windows of one trajectory, whose shared context frames the
+    # observation encoder sees once per step (same loss per sample, ~2.5x fewer encodes at k=8); 1 = official
+    window_group: int = 1
     num_workers: int = 0
     waypoint_spacing: int = 1
     min_dist_cat: int = 0
@@ -153,6 +156,8 @@ class TrainerConfig:
     log_every_n_steps: int = 10
     # int = number of batches, float = fraction (Lightning's convention), so these stay untyped
     val_check_interval: Any = None
+    # null: an int val_check_interval counts optimizer steps across epochs (validate every N steps)
+    check_val_every_n_epoch: Optional[int] = 1
     limit_train_batches: Any = None
     limit_val_batches: Any = None
     gradient_clip_val: Optional[float] = None

@@ -75,8 +75,12 @@ def hours_of(trajectories: Sequence[Trajectory]) -> float:
 
 
 def run_towns(cfg: Any) -> list[Any]:
-    """The towns a training run collects and reads: ``data.towns``, else the selected ``env`` (names or dicts)."""
+    """The towns a training run collects and reads: ``data.towns`` (``generated:<first>-<last>`` ranges
+    expanded), else the selected ``env`` (names or dicts)."""
+    from vint_adapt.sim.town_generator import expand_town_names
+
     towns = [OmegaConf.to_container(t, resolve=True) if OmegaConf.is_config(t) else t for t in cfg.data.towns]
+    towns = expand_town_names(towns)
     env = OmegaConf.to_container(cfg.env, resolve=True) if OmegaConf.is_config(cfg.env) else cfg.env
     return towns or [env]
 

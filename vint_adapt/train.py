@@ -40,12 +40,21 @@ TRAINED_PARTS_FILE = "trained_parts.pt"
 def pretrained_backbone(cfg: DictConfig) -> str:
     """The backbone file a ``task.init=pretrained`` run starts from.
 
-    ``backbone.checkpoint`` when set; otherwise the cached output of the ``pretrain`` recipe for this
-    architecture, made now when ``task.auto_pretrain`` (else a message names the command that makes it).
+    ``backbone.checkpoint`` when set; else the shipped backbone (:mod:`vint_adapt.backbones`) when the run's
+    architecture is its own; otherwise the cached output of the ``pretrain`` recipe for this architecture,
+    made now when ``task.auto_pretrain`` (else a message names the command that makes it).
     """
     if cfg.backbone.checkpoint:
         return str(cfg.backbone.checkpoint)
     from hydra import compose
+
+    from vint_adapt.backbones import shipped_backbone
+
+    shipped = shipped_backbone(architecture(cfg.backbone))
+    if shipped is not None:
+        log.info("using the shipped pretrained backbone %s", shipped)
+        print(f"[vint_adapt] using the shipped pretrained backbone {shipped}")
+        return str(shipped)
 
     overrides = ["task=pretrain"] + [
         f"backbone.{key}={value}" for key, value in architecture(cfg.backbone).items()
@@ -160,7 +169,9 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
             project=cfg.logger.project, save_dir=str(run_dir), offline=cfg.logger.wandb_mode == "offline",
             name=f"{cfg.task.name}-{run_dir.name}", config=OmegaConf.to_container(cfg, resolve=True),
         ))
-    trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items() if v is not None}
+    # null means "Lightning's default" for every key but check_val_every_n_epoch, where it is a setting
+    trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items()
+                      if v is not None or k == "check_val_every_n_epoch"}
     callbacks = [checkpoint, LearningRateMonitor(logging_interval="step")]  # the lr of each group, every logged step
     trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=callbacks, **trainer_kwargs)
     return trainer, checkpoint
@@ -247,7 +258,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
                     learn_angle=cfg.backbone.learn_angle, skip_perturbed=cfg.data.skip_perturbed)
     features, offsets = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
-        train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets
+        train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
+        window_group=cfg.data.window_group,
     )
     module = ViNTModule(
         trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
@@ -255,6 +267,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         seed=cfg.seed, frame_features=features, bn_calibration_batches=cfg.optim.bn_calibration_batches,
         adapter_lr=cfg.optim.adapter_lr, colour_jitter=cfg.data.colour_jitter,
         adapter_only_steps=cfg.optim.adapter_only_steps,
+        share_frames=cfg.data.window_group > 1 and features is None,
     )
     n_trainable, n_total = count_parameters(model)
     print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

@@ -1,7 +1,9 @@
 # @package _global_
-# Pretraining from scratch on the source towns: the foundation backbone of the demo (the released ViNT
-# weights cannot be downloaded here). Image goals with negatives, AdamW 5e-4, cosine with warmup.
-# Paper scale: data.pool_hours=2 trainer.max_epochs=30 optim.warmup_epochs=4
+# Pretraining from scratch on generated source towns: the recipe of the shipped foundation backbone (the
+# released ViNT weights cannot be downloaded here). 40 generated towns x 0.125 h = 5 h of driving, image goals
+# with negatives, 20,000 AdamW steps of 16 windows (lr 5e-4, cosine, ~1,000 warmup steps), in runs of 8
+# consecutive windows whose shared frames are encoded once (data.window_group), mild colour jitter.
+# Resume an interrupted run with the same command and task.resume=auto.
 task:
   name: pretrain
   kind: train
@@ -12,12 +14,17 @@ task:
 adapter:
   name: image
 data:
-  towns: [source_grid, source_curvy, source_wide]
-  pool_hours: 0.04
+  towns: [generated:0-39]
+  pool_hours: 0.125
+  window_group: 8
+  colour_jitter: 0.3
 optim:
   lr: 5e-4
   schedule: cosine
-  warmup_epochs: 0.5
+  warmup_epochs: 0.35
 trainer:
-  max_epochs: 3
-  limit_val_batches: 10
+  max_epochs: 100
+  max_steps: 20000
+  val_check_interval: 1000  # steps, across epochs
+  check_val_every_n_epoch: null
+  limit_val_batches: 25

@@ -59,15 +59,22 @@ def apply_colour_transforms(frames: torch.Tensor, matrix: torch.Tensor, offset: 
     return (y.clamp_(0.0, 1.0) * 255.0).round_().to(torch.uint8).reshape(b, c, h, w)
 
 
-def colour_augment_batch(batch: dict[str, Any], strength: float) -> dict[str, Any]:
+def colour_augment_batch(batch: dict[str, Any], strength: float,
+                         groups: torch.Tensor | None = None) -> dict[str, Any]:
     """A training batch with its context frames, and its goal when that is an image, colour-augmented alike.
 
     ``strength`` 0 returns the batch unchanged. Non-image goals (positions, commands) pass through.
+    ``groups`` [B] (e.g. each sample's trajectory) shares one transform among the samples of a group.
     """
     if strength == 0.0:
         return batch
     obs = batch["obs"]
-    matrix, offset = random_colour_transforms(obs.shape[0], strength)
+    if groups is None:
+        matrix, offset = random_colour_transforms(obs.shape[0], strength)
+    else:
+        ids, member = torch.unique(groups, return_inverse=True)
+        matrix, offset = random_colour_transforms(len(ids), strength)
+        matrix, offset = matrix[member], offset[member]
     out = dict(batch, obs=apply_colour_transforms(obs, matrix, offset))
     goal = batch.get("goal")
     if isinstance(goal, torch.Tensor) and goal.dtype == torch.uint8 and goal.dim() == 4:

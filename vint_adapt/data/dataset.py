@@ -56,8 +56,9 @@ class ViNTDataset(Dataset):
         skip_perturbed: bool = True,
     ) -> None:
         self.trajectories = list(trajectories)
-        # with offsets (each trajectory's first row in a per-frame feature table), items also carry
-        # ``obs_index``: the table rows of their context frames, for training on cached encoder features
+        # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
+        # rows of their context frames (for cached encoder features, or to encode shared frames once), and
+        # ``traj_index``
         self.frame_offsets = None if frame_offsets is None else np.asarray(frame_offsets, dtype=np.int64)
         self.task = task
         self.config = SamplingConfig(
@@ -135,4 +136,5 @@ class ViNTDataset(Dataset):
         }
         if self.frame_offsets is not None:
             item["obs_index"] = torch.from_numpy(self.frame_offsets[sample.traj_index] + context_times)
+            item["traj_index"] = torch.tensor(sample.traj_index, dtype=torch.int64)
         return item

@@ -34,3 +34,18 @@ def frames_to_channels(frames: np.ndarray) -> torch.Tensor:
     k, h, w, _ = frames.shape
     chw = np.ascontiguousarray(frames.transpose(0, 3, 1, 2)).reshape(3 * k, h, w)
     return torch.from_numpy(chw)
+
+
+def distinct_frames(obs: torch.Tensor, frame_keys: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The distinct frames of a batch of stacked contexts, and where each sample's frames are among them.
+
+    ``obs`` [B, 3(P+1), H, W] and ``frame_keys`` [B, P+1] (an id per frame, equal ids = the same frame) ->
+    ``(frames [N, 3, H, W], context_index [B, P+1])`` with ``frames[context_index[b]]`` = sample b's frames.
+    """
+    batch, frames_per_sample = frame_keys.shape
+    flat = obs.reshape(batch * frames_per_sample, -1, *obs.shape[-2:])
+    keys, inverse = torch.unique(frame_keys.reshape(-1), return_inverse=True)
+    positions = torch.arange(inverse.numel(), device=inverse.device)
+    first = torch.full((keys.numel(),), inverse.numel(), dtype=positions.dtype, device=inverse.device)
+    first.scatter_reduce_(0, inverse, positions, reduce="amin")  # each key's first occurrence in the batch
+    return flat[first], inverse.reshape(batch, frames_per_sample)

@@ -18,12 +18,16 @@ def build_efficientnet(name: str, in_channels: int, cls: type[EfficientNet] = Ef
     return cls.from_name(name, in_channels=in_channels)
 
 
+def pooled_conv_features(net: EfficientNet, images: torch.Tensor) -> torch.Tensor:
+    """Convolutional features, global-average pooled and flattened, before ViNT's dropout: [B, C]."""
+    return net._avg_pooling(net.extract_features(images)).flatten(start_dim=1)
+
+
 def pooled_features(net: EfficientNet, images: torch.Tensor) -> torch.Tensor:
     """Convolutional features, global-average pooled, flattened and dropped out as ViNT does: [B, C]."""
-    features = net._avg_pooling(net.extract_features(images))
     if net._global_params.include_top:
-        features = net._dropout(features.flatten(start_dim=1))
-    return features
+        return net._dropout(pooled_conv_features(net, images))
+    return net._avg_pooling(net.extract_features(images))
 
 
 def feature_dim(net: EfficientNet) -> int:

@@ -35,6 +35,7 @@ import torch
 from torch import nn
 
 from vint_adapt.data.transforms import IMAGENET_MEAN, IMAGENET_STD, normalize_frames
+from vint_adapt.model.efficientnet import pooled_conv_features
 
 CACHE_FORMAT_VERSION = 1
 
@@ -90,7 +91,7 @@ def compute_frame_features(
     try:
         for start in range(0, chw.shape[0], batch_size):
             batch = normalize_frames(chw[start : start + batch_size].to(device))
-            features = encoder._avg_pooling(encoder.extract_features(batch)).flatten(start_dim=1)
+            features = pooled_conv_features(encoder, batch)
             out.append(features.float().cpu())
     finally:
         encoder.train(was_training)

@@ -11,7 +11,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from vint_adapt.model.config import ViNTConfig
-from vint_adapt.model.efficientnet import build_efficientnet, feature_dim, pooled_features
+from vint_adapt.model.efficientnet import build_efficientnet, feature_dim, pooled_conv_features, pooled_features
 
 DECODER_OUTPUT_LAYERS = (256, 128, 64, 32)
 # the submodules that form the goal adapter: ViNT.set_goal_encoder replaces both together
@@ -165,6 +165,20 @@ class ViNT(nn.Module):
         """Predict (temporal distance [B, 1], normalised cumulative waypoints [B, H, 4 or 2])."""
         tokens = torch.cat([self.encode_observations(obs_img), self.encode_goal(obs_img, goal)], dim=1)
         return self.decode(tokens)
+
+    def forward_shared_frames(
+        self, frames: torch.Tensor, context_index: torch.Tensor, goal: Any
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """:meth:`forward` for a batch whose context windows share frames (consecutive windows of a trajectory).
+
+        ``frames`` [N, 3, H, W] are the batch's distinct normalised frames, each encoded once;
+        ``context_index`` [B, P+1] picks every sample's context frames (oldest to current) among them. Dropout
+        then acts per sample and frame, as in :meth:`forward`; in eval mode the outputs equal it.
+        """
+        from vint_adapt.model.feature_cache import forward_from_features
+
+        features = pooled_conv_features(self.obs_encoder, frames)
+        return forward_from_features(self, features[context_index], goal, frames[context_index[:, -1]])
 
     def config_dict(self) -> dict[str, Any]:
         """The constructor arguments as a plain dict (stored beside weights in our checkpoints)."""

@@ -1,6 +1,7 @@
 """Write a PNG map of each town (with one autopilot route drawn on it) and a strip of egocentric frames.
 
-Usage: ``python -m vint_adapt.sim.pictures --out docs/ [--towns target test ...] [--camera forward]``
+Usage: ``python -m vint_adapt.sim.pictures --out docs/ [--towns target test ...] [--camera forward]``, or
+``python -m vint_adapt.sim.pictures --out docs/ --gallery generated:0-11 target`` for one row of frames per town.
 """
 
 from __future__ import annotations
@@ -65,13 +66,53 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
     return [map_path, strip_path]
 
 
+def drive_frames(name: str, count: int, every: int = 6, seed: int = 0, camera: str | None = None) -> list[np.ndarray]:
+    """``count`` camera frames, ``every`` policy steps apart, of the autopilot driving a route in town ``name``."""
+    from vint_adapt.sim.autopilot import RouteAutopilot
+    from vint_adapt.sim.env import TownEnv
+
+    env = TownEnv(resolve_town_config(load_town_config(name), camera), traffic=True, max_steps=None,
+                  min_route_length=250.0)
+    obs, _ = env.reset(seed=seed)
+    autopilot, shots = RouteAutopilot(), []
+    for step in range(count * every):
+        obs, _, terminated, _, _ = env.drive(autopilot)
+        if (step + 1) % every == 0:
+            shots.append(obs)
+        if terminated or len(shots) >= count:
+            break
+    return shots
+
+
+def gallery(names: list[str], out: Path, per_town: int = 3, zoom: int = 2) -> Path:
+    """``gallery.png``: one row of frames per town (e.g. generated source towns, then the target for contrast)."""
+    rows = [drive_frames(name, per_town) for name in names]
+    h, w = rows[0][0].shape[:2]
+    pad = 4
+    sheet = np.full((len(rows) * (h + pad) + pad, per_town * (w + pad) + pad, 3), 255, np.uint8)
+    for r, shots in enumerate(rows):
+        for c, shot in enumerate(shots):
+            sheet[pad + r * (h + pad):pad + r * (h + pad) + h, pad + c * (w + pad):pad + c * (w + pad) + w] = shot
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "gallery.png"
+    Image.fromarray(sheet).resize((sheet.shape[1] * zoom, sheet.shape[0] * zoom), Image.Resampling.NEAREST).save(path)
+    return path
+
+
 def main(argv: list[str] | None = None) -> None:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("docs"))
     parser.add_argument("--towns", nargs="*", default=sorted(p.stem for p in CONF_DIR.glob("*.yaml")))
     parser.add_argument("--camera", default=None, help="topdown | forward (default: each town's own)")
+    parser.add_argument("--gallery", nargs="*", default=None,
+                        help="instead: gallery.png with a row of frames per named town (generated:0-7 ranges work)")
     args = parser.parse_args(argv)
+    if args.gallery is not None:
+        from vint_adapt.sim.town_generator import expand_town_names
+
+        print(gallery(expand_town_names(args.gallery), args.out))
+        return
     for name in args.towns:
         for path in town_pictures(name, args.out, camera=args.camera):
             print(path)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Iterator, Sequence
 
 import lightning.pytorch as pl
+import numpy as np
 import torch
 from torch.utils.data import DataLoader, Sampler
 
@@ -12,15 +13,40 @@ from vint_adapt.data.dataset import ViNTDataset
 from vint_adapt.data.trajectory import Trajectory
 
 
+def trajectory_offsets(trajectories: Sequence[Trajectory]) -> list[int]:
+    """Each trajectory's first row in a table of all their frames, in order."""
+    return [int(x) for x in np.cumsum([0] + [len(t) for t in trajectories])[:-1]]
+
+
+def window_groups(dataset: ViNTDataset, size: int) -> list[list[int]]:
+    """The dataset's sample indices cut into runs of up to ``size`` consecutive windows of one trajectory
+    (neighbours in the samples index; only a trajectory's last run is shorter)."""
+    groups: list[list[int]] = []
+    previous = None
+    for index, sample in enumerate(dataset.samples):
+        if groups and previous == sample.traj_index and len(groups[-1]) < size:
+            groups[-1].append(index)
+        else:
+            groups.append([index])
+        previous = sample.traj_index
+    return groups
+
+
 class EpochShuffleSampler(Sampler[int]):
     """A shuffle whose order depends only on (seed, epoch): resuming at an epoch repeats its order.
 
+    With ``window_group`` k > 1 it shuffles runs of k consecutive windows of one trajectory instead of single
+    windows, so a batch holds a few such runs and their shared context frames are encoded once per step.
     It also moves the dataset's goal draws to the epoch: Lightning calls ``set_epoch`` before it
     creates the epoch's iterator (and prefetches a batch), which epoch-start hooks come too late for.
     """
 
-    def __init__(self, dataset: ViNTDataset, seed: int) -> None:
+    def __init__(self, dataset: ViNTDataset, seed: int, window_group: int = 1) -> None:
+        if int(window_group) < 1:
+            raise ValueError(f"data.window_group must be >= 1, got {window_group}")
         self.dataset, self.size, self.seed, self.epoch = dataset, len(dataset), seed, 0
+        self.window_group = int(window_group)
+        self.groups = window_groups(dataset, self.window_group) if window_group > 1 else None
 
     def set_epoch(self, epoch: int) -> None:
         """Lightning calls this at the start of every epoch."""
@@ -29,10 +55,23 @@ class EpochShuffleSampler(Sampler[int]):
 
     def __iter__(self) -> Iterator[int]:
         generator = torch.Generator().manual_seed(self.seed * 7_919 + self.epoch)
-        return iter(torch.randperm(self.size, generator=generator).tolist())
+        if self.groups is None:
+            return iter(torch.randperm(self.size, generator=generator).tolist())
+        order = torch.randperm(len(self.groups), generator=generator).tolist()
+        # full runs first, the shorter trajectory tails last: batches stay aligned with whole runs
+        order.sort(key=lambda group: len(self.groups[group]) < self.window_group)
+        return iter([index for group in order for index in self.groups[group]])
 
     def __len__(self) -> int:
         return self.size
+
+
+class FixedOrderSampler(EpochShuffleSampler):
+    """The epoch-0 order of :class:`EpochShuffleSampler`, at every epoch: validation with
+    ``limit_val_batches`` then scores the same spread-out samples, with the same goal draws, at every check."""
+
+    def set_epoch(self, epoch: int) -> None:
+        """Ignored: the order (and the dataset's goal draws) stay those of epoch 0."""
 
 
 def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
@@ -53,14 +92,17 @@ class ViNTDataModule(pl.LightningDataModule):
         num_workers: int = 0,
         seed: int = 0,
         frame_offsets: tuple[Sequence[int], Sequence[int]] | None = None,
+        window_group: int = 1,
     ) -> None:
         super().__init__()
+        if window_group > 1 and frame_offsets is None:  # shared frames are found by their row in the run's table
+            frame_offsets = (trajectory_offsets(train), trajectory_offsets(val))
         train_offsets, val_offsets = frame_offsets if frame_offsets is not None else (None, None)
         self.train_set = ViNTDataset(train, task, seed=seed, frame_offsets=train_offsets, **sampling)
         self.val_set = ViNTDataset(val, task, seed=seed + 1, frame_offsets=val_offsets, **sampling) if val else None
         if len(self.train_set) == 0:
             raise ValueError("the training split yields no ViNT samples: trajectories too short or too few")
-        self.batch_size, self.num_workers, self.seed = batch_size, num_workers, seed
+        self.batch_size, self.num_workers, self.seed, self.window_group = batch_size, num_workers, seed, window_group
 
     def _loader(self, dataset: ViNTDataset, sampler: Sampler | None) -> DataLoader:
         return DataLoader(
@@ -76,7 +118,7 @@ class ViNTDataModule(pl.LightningDataModule):
         )
 
     def train_dataloader(self) -> DataLoader:  # noqa: D102 - Lightning hook
-        return self._loader(self.train_set, EpochShuffleSampler(self.train_set, self.seed))
+        return self._loader(self.train_set, EpochShuffleSampler(self.train_set, self.seed, self.window_group))
 
     def calibration_batches(self, count: int) -> list[dict[str, Any]]:
         """``count`` fixed training batches (the same at every call and after a resume; epoch-0 goal draws)
@@ -87,4 +129,6 @@ class ViNTDataModule(pl.LightningDataModule):
                 for k in range(0, len(indices), self.batch_size)]
 
     def val_dataloader(self) -> list[DataLoader]:  # noqa: D102 - Lightning hook
-        return [self._loader(self.val_set, None)] if self.val_set is not None and len(self.val_set) else []
+        if self.val_set is None or not len(self.val_set):
+            return []
+        return [self._loader(self.val_set, FixedOrderSampler(self.val_set, self.seed + 1, self.window_group))]

@@ -10,7 +10,7 @@ import torch
 from torch import nn
 
 from vint_adapt.data.augment import check_strength, colour_augment_batch
-from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.data.transforms import distinct_frames, normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
 from vint_adapt.training.loss import compute_losses
@@ -81,6 +81,7 @@ class ViNTModule(pl.LightningModule):
         adapter_lr: float | None = None,
         colour_jitter: float = 0.0,
         adapter_only_steps: int = 0,
+        share_frames: bool = False,
     ) -> None:
         super().__init__()
         self.model = model
@@ -101,6 +102,8 @@ class ViNTModule(pl.LightningModule):
         if int(adapter_only_steps) < 0:
             raise ValueError(f"optim.adapter_only_steps must be >= 0, got {adapter_only_steps}")
         self.adapter_only_steps = int(adapter_only_steps)
+        # batches of consecutive windows (data.window_group > 1): encode each distinct frame once per step
+        self.share_frames = bool(share_frames)
         self._held: list[nn.Parameter] = []  # trainable non-adapter parameters held back while adapter-only
         self.alpha = alpha
         self.seed = seed
@@ -162,6 +165,10 @@ class ViNTModule(pl.LightningModule):
             features = self.frame_features[batch["obs_index"]]
             current = normalize_frames(batch["obs"][:, -3:])
             return forward_from_features(self.model, features, prepare_goal(batch["goal"]), current)
+        if self.share_frames and "obs_index" in batch:
+            frames, context_index = distinct_frames(batch["obs"], batch["obs_index"])
+            return self.model.forward_shared_frames(normalize_frames(frames), context_index,
+                                                    prepare_goal(batch["goal"]))
         return self(batch["obs"], batch["goal"])
 
     def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
@@ -173,7 +180,9 @@ class ViNTModule(pl.LightningModule):
 
     def training_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
         """One optimisation step on the official weighted loss (on colour-augmented frames when enabled)."""
-        losses = self._losses(colour_augment_batch(batch, self.colour_jitter))
+        # with shared frames one transform per trajectory keeps a frame's look the same in every window using it
+        groups = batch.get("traj_index") if self.share_frames else None
+        losses = self._losses(colour_augment_batch(batch, self.colour_jitter, groups))
         if not torch.isfinite(losses["total_loss"]):
             last = getattr(self.trainer.checkpoint_callback, "last_model_path", "") or "none saved yet"
             raise NonFiniteLossError(

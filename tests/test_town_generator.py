@@ -1,0 +1,67 @@
+"""Generated source towns: seeded, many distinct layouts and looks, never the held-out look, usable by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from vint_adapt.datasets import run_towns
+from vint_adapt.sim.town_generator import (HELD_OUT_ROADS, MAX_GROUND_BRIGHTNESS, MIN_ROAD_DISTANCE, brightness,
+                                           expand_town_names, generated_town, outside_held_out_look,
+                                           parse_generated, rgb_distance)
+from vint_adapt.sim.towns import get_town, load_town_config
+
+HELD_OUT = [load_town_config(name) for name in ("target", "val", "test")]
+
+
+def test_town_i_is_the_same_config_every_time_and_a_source_town():
+    assert generated_town(7) == generated_town(7)
+    assert generated_town(7) != generated_town(8)
+    town = generated_town(3)
+    assert town.role == "source" and town.name == "generated_3"
+    assert load_town_config("generated:3") == town
+
+
+def test_forty_towns_have_distinct_layouts_and_looks_and_all_drive():
+    towns = [generated_town(i) for i in range(40)]
+    layouts = {(t.grid, t.layout_seed, round(t.block_length, 3)) for t in towns}
+    looks = {(t.road_color, t.offroad_color, t.lane_line_color) for t in towns}
+    assert len(layouts) == 40 and len(looks) == 40
+    assert len({t.grid for t in towns}) >= 4  # several grid sizes, not one layout re-seeded
+    widths = [t.lane_width for t in towns]
+    assert max(widths) - min(widths) > 0.8
+    assert len({t.camera_scale for t in towns}) == 40
+    rng = np.random.default_rng(0)
+    for config in towns[:10]:
+        town = get_town(config)  # builds, and has routes long enough for collection and evaluation
+        assert town.route_length(town.random_route(rng, min_length=150.0)) >= 150.0
+
+
+def test_no_generated_town_has_the_held_out_look():
+    # the rule's constants describe the real held-out configs
+    assert set(HELD_OUT_ROADS) == {town.road_color for town in HELD_OUT}
+    assert all(brightness(town.offroad_color) > MAX_GROUND_BRIGHTNESS + 30 for town in HELD_OUT)
+    assert not any(outside_held_out_look(town) for town in HELD_OUT)
+    for i in range(500):
+        town = generated_town(i)
+        assert outside_held_out_look(town)
+        assert brightness(town.offroad_color) <= MAX_GROUND_BRIGHTNESS
+        for held_out in HELD_OUT:
+            assert rgb_distance(town.road_color, held_out.road_color) >= MIN_ROAD_DISTANCE
+            assert rgb_distance(town.offroad_color, held_out.offroad_color) > 60
+
+
+def test_names_and_ranges():
+    assert list(parse_generated("generated:2-5")) == [2, 3, 4, 5]
+    assert list(parse_generated("generated:9")) == [9]
+    assert parse_generated("target") is None
+    assert expand_town_names(["target", "generated:0-2", {"name": "x"}]) == [
+        "target", "generated:0", "generated:1", "generated:2", {"name": "x"}]
+    cfg = OmegaConf.create({"data": {"towns": ["generated:0-39"]}, "env": None})
+    assert len(run_towns(cfg)) == 40
+    for bad in ("generated:x", "generated:5-2", "generated:-1"):
+        with pytest.raises(ValueError, match="generated"):
+            parse_generated(bad)
+    with pytest.raises(ValueError, match="names 3 towns"):
+        load_town_config("generated:0-2")
