@@ -229,3 +229,8 @@ def test_missing_backbone_names_the_command(workspace: Path) -> None:
                    cwd=workspace, check=False)
     assert proc.returncode != 0
     assert "python -m vint_adapt task=pretrain" in proc.stderr
+    # the on-demand pretraining runs the recipe task.pretrain_recipe names, for this run's architecture
+    proc = run_cli("task=gps_adapt", "task.auto_pretrain=false", "task.pretrain_recipe=pretrain_small", *TINY,
+                   f"paths.cache_dir={workspace / 'empty_cache'}", cwd=workspace, check=False)
+    assert proc.returncode != 0
+    assert "python -m vint_adapt task=pretrain_small backbone.context_size=1" in proc.stderr

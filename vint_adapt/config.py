@@ -109,7 +109,8 @@ class TaskConfig:
     goal: str = "position"  # task-spec registry name: image | position | routing | your own
     init: str = "pretrained"
     freeze: List[str] = field(default_factory=list)
-    auto_pretrain: bool = True  # make the pretrain backbone on demand when none is configured
+    auto_pretrain: bool = True  # make the pretrain backbone on demand when none is configured (nor shipped)
+    pretrain_recipe: str = "pretrain"  # the recipe (conf/task/) such an on-demand pretraining runs
     evaluate_after: bool = True
     resume: Optional[str] = None  # a Lightning .ckpt to resume from, or "auto" (last.ckpt of this run dir)
 

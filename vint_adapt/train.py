@@ -56,7 +56,7 @@ def pretrained_backbone(cfg: DictConfig) -> str:
         print(f"[vint_adapt] using the shipped pretrained backbone {shipped}")
         return str(shipped)
 
-    overrides = ["task=pretrain"] + [
+    overrides = [f"task={cfg.task.pretrain_recipe}"] + [
         f"backbone.{key}={value}" for key, value in architecture(cfg.backbone).items()
     ] + [f"paths.cache_dir={cfg.paths.cache_dir}"]
     pre_cfg = compose(config_name="config", overrides=overrides)
@@ -66,7 +66,7 @@ def pretrained_backbone(cfg: DictConfig) -> str:
     if path.is_file():
         print(f"[vint_adapt] using cached pretrained backbone {path}")
         return str(path)
-    command = "python -m vint_adapt task=pretrain " + " ".join(overrides[1:])
+    command = "python -m vint_adapt " + " ".join(overrides)
     if not cfg.task.auto_pretrain:
         raise FileNotFoundError(
             f"task '{cfg.task.name}' needs a pretrained backbone and none is configured. Set "

@@ -13,6 +13,9 @@ from vint_adapt.data.dataset import ViNTDataset
 from vint_adapt.data.trajectory import Trajectory
 
 
+VALIDATION_WINDOW_GROUP = 8
+
+
 def trajectory_offsets(trajectories: Sequence[Trajectory]) -> list[int]:
     """Each trajectory's first row in a table of all their frames, in order."""
     return [int(x) for x in np.cumsum([0] + [len(t) for t in trajectories])[:-1]]
@@ -95,7 +98,7 @@ class ViNTDataModule(pl.LightningDataModule):
         window_group: int = 1,
     ) -> None:
         super().__init__()
-        if window_group > 1 and frame_offsets is None:  # shared frames are found by their row in the run's table
+        if frame_offsets is None:  # shared frames are found by their row in the run's table
             frame_offsets = (trajectory_offsets(train), trajectory_offsets(val))
         train_offsets, val_offsets = frame_offsets if frame_offsets is not None else (None, None)
         self.train_set = ViNTDataset(train, task, seed=seed, frame_offsets=train_offsets, **sampling)
@@ -131,4 +134,6 @@ class ViNTDataModule(pl.LightningDataModule):
     def val_dataloader(self) -> list[DataLoader]:  # noqa: D102 - Lightning hook
         if self.val_set is None or not len(self.val_set):
             return []
-        return [self._loader(self.val_set, FixedOrderSampler(self.val_set, self.seed + 1, self.window_group))]
+        # runs of VALIDATION_WINDOW_GROUP windows whatever the training's window_group: every run validates the
+        # same samples (and eval-mode outputs do not depend on how shared frames are encoded)
+        return [self._loader(self.val_set, FixedOrderSampler(self.val_set, self.seed + 1, VALIDATION_WINDOW_GROUP))]

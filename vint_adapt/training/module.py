@@ -165,7 +165,9 @@ class ViNTModule(pl.LightningModule):
             features = self.frame_features[batch["obs_index"]]
             current = normalize_frames(batch["obs"][:, -3:])
             return forward_from_features(self.model, features, prepare_goal(batch["goal"]), current)
-        if self.share_frames and "obs_index" in batch:
+        # shared frames in training with window groups, and always in eval mode (the same outputs, fewer encodes)
+        if (self.share_frames or not self.training) and "obs_index" in batch and hasattr(self.model,
+                                                                                        "forward_shared_frames"):
             frames, context_index = distinct_frames(batch["obs"], batch["obs_index"])
             return self.model.forward_shared_frames(normalize_frames(frames), context_index,
                                                     prepare_goal(batch["goal"]))
