@@ -2,7 +2,7 @@
 
 The plugin is pip-installed (``--target``, no index, no build isolation) into a temporary directory that goes
 on ``PYTHONPATH`` of subprocesses only, so this test environment and the core stay untouched. It is the
-README's "Adding a goal modality" example, verbatim.
+docs/adapters.md example, verbatim.
 """
 
 from __future__ import annotations
@@ -64,15 +64,15 @@ print("RESULT " + json.dumps(out))
 
 
 def _readme_section() -> str:
-    text = (REPO / "README.md").read_text()
-    match = re.search(r"^## Adding a goal modality\n(.*?)(?=^## )", text, flags=re.S | re.M)
-    assert match, "README has no 'Adding a goal modality' section"
+    text = (REPO / "docs" / "adapters.md").read_text()
+    match = re.search(r"^# Adding a goal modality\n(.*)", text, flags=re.S | re.M)
+    assert match, "docs/adapters.md has no 'Adding a goal modality' title"
     return match.group(1)
 
 
 def _code_block(section: str, lang: str) -> str:
     blocks = re.findall(rf"^```{lang}\n(.*?)^```", section, flags=re.S | re.M)
-    assert len(blocks) == 1, f"expected one ```{lang} block in the README section, found {len(blocks)}"
+    assert len(blocks) == 1, f"expected one ```{lang} block in docs/adapters.md, found {len(blocks)}"
     return blocks[0]
 
 
