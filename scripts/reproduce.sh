@@ -14,7 +14,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 PY="$VINT_ADAPT_PY"
 STUDY="${STUDY_DIR:-outputs/study2}"
-COMMON="env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 +trainer.check_val_every_n_epoch=10 eval.episodes=10 logger.wandb=false trainer.enable_progress_bar=false"
+COMMON="env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 trainer.check_val_every_n_epoch=10 eval.episodes=10 logger.wandb=false trainer.enable_progress_bar=false"
 
 "$PY" -m vint_adapt task=pretrain data.pool_hours=0.2 trainer.max_epochs=6 logger.wandb=false \
     trainer.enable_progress_bar=false hydra.run.dir="$STUDY/pretrain"
@@ -132,7 +132,7 @@ done
 # junction-recovery data variant on seed 0; every choice (goal pace, controller look-ahead, goal horizon,
 # speed from waypoints, camera) on val with 20 episodes; the final models on test with 50.
 S6="${STUDY6_DIR:-outputs/s6}"
-TRAIN6="task=scratch task.goal=position adapter.name=gps data.hours=0.06 env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 +trainer.check_val_every_n_epoch=10 logger.wandb=false trainer.enable_progress_bar=false task.evaluate_after=false"
+TRAIN6="task=scratch task.goal=position adapter.name=gps data.hours=0.06 env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 trainer.check_val_every_n_epoch=10 logger.wandb=false trainer.enable_progress_bar=false task.evaluate_after=false"
 for seed in 0 1 2; do
     "$PY" -m vint_adapt $TRAIN6 seed=$seed hydra.run.dir="$S6/scratch_gps_4traj_s$seed"
 done

@@ -34,7 +34,7 @@ class BackboneConfig(ViNTConfig):
 class AdapterConfig:
     """The goal-modality adapter (registry name) and its builder keyword arguments."""
 
-    name: str = "image"
+    name: Optional[str] = None  # a registered adapter; null = the task spec's default (task.goal's)
     kwargs: Dict[str, Any] = field(default_factory=dict)
 
 

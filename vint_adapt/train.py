@@ -20,9 +20,11 @@ from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task
 from vint_adapt.training.build import (
+    GOAL_PREFIXES,
     architecture,
-    build_goal_encoder,
+    build_vint,
     count_parameters,
+    goal_adapter_of,
     freeze,
     load_weights,
     save_model,
@@ -89,22 +91,28 @@ def pretrain_key(pre_cfg: DictConfig) -> str:
 
 
 def goal_spec(cfg: DictConfig) -> dict[str, Any]:
-    """The goal adapter name and kwargs (``adapter.name``, defaulting to the task spec's adapter)."""
-    return {"name": cfg.adapter.name, "kwargs": OmegaConf.to_container(cfg.adapter.kwargs, resolve=True)}
+    """The goal adapter name and kwargs (``adapter.name``; null = the task spec's default adapter)."""
+    name = cfg.adapter.name or get_task(cfg.task.goal).default_adapter
+    return {"name": name, "kwargs": OmegaConf.to_container(cfg.adapter.kwargs, resolve=True)}
 
 
 def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, Any], str | None]:
-    """(trainable module, underlying ViNT, goal spec, base checkpoint) for a training run."""
-    model = ViNT(**architecture(cfg.backbone))
-    base = None
+    """(trainable module, underlying ViNT, goal spec, base checkpoint) for a training run.
+
+    The goal adapter is built into the model; from a pretrained backbone it takes the backbone's goal weights
+    when the backbone holds the same adapter, and starts fresh (training in full under LoRA) otherwise.
+    """
+    spec = goal_spec(cfg)
+    model = build_vint(architecture(cfg.backbone), spec)
+    base, new_adapter = None, True
     if cfg.task.init == "pretrained":
         base = pretrained_backbone(cfg)
-        missing, unexpected = load_weights(model, base, strict=False)
+        new_adapter = goal_adapter_of(base) != spec["name"]
+        missing, unexpected = load_weights(model, base, strict=False, skip_goal=new_adapter)
+        if new_adapter:  # the fresh adapter's keys are missing from the backbone by design
+            missing = [key for key in missing if not key.startswith(GOAL_PREFIXES)]
         if missing or unexpected:
             log.warning("loading %s: missing keys %s, unexpected keys %s", base, missing, unexpected)
-    spec = goal_spec(cfg)
-    if spec["name"] != "image":
-        model.set_goal_encoder(build_goal_encoder(spec["name"], spec["kwargs"], model))
     freeze(model, cfg.task.freeze)
     if cfg.backbone.fast and not (cfg.lora.enabled and cfg.lora.conv):
         from vint_adapt.model.fast import optimize_for_speed
@@ -118,7 +126,7 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
             model, rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
             targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
             # a new goal adapter always trains in full
-            modules_to_save=list(GOAL_ADAPTER_MODULES) if spec["name"] != "image" else None,
+            modules_to_save=list(GOAL_ADAPTER_MODULES) if new_adapter else None,
         )
     return trainable, model, spec, base
 

@@ -7,8 +7,6 @@ task:
   goal: routing
   init: pretrained
   freeze: []
-adapter:
-  name: command
 optim:
   lr: 1e-4
   schedule: cosine

@@ -6,8 +6,6 @@ task:
   goal: image
   init: pretrained
   freeze: [obs_encoder, goal_encoder]
-adapter:
-  name: image
 optim:
   lr: 1e-4
   schedule: constant

@@ -9,8 +9,6 @@ task:
   goal: position
   init: pretrained
   freeze: []
-adapter:
-  name: gps
 optim:
   lr: 1e-4
   schedule: cosine

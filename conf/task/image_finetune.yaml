@@ -7,8 +7,6 @@ task:
   goal: image
   init: pretrained
   freeze: []
-adapter:
-  name: image
 optim:
   lr: 1e-4
   schedule: constant

@@ -7,8 +7,6 @@ task:
   goal: image
   init: pretrained
   freeze: []
-adapter:
-  name: image
 lora:
   enabled: true
   rank: 8

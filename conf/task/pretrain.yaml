@@ -11,8 +11,6 @@ task:
   init: scratch
   freeze: []
   evaluate_after: false
-adapter:
-  name: image
 data:
   towns: [generated:0-39]
   pool_hours: 0.125

@@ -1,14 +1,12 @@
 # @package _global_
 # The same architecture trained from random initialisation on the target data only (the paper's baseline).
-# The goal modality follows task.goal / adapter.name (image by default; gps: task.goal=position adapter.name=gps).
+# The goal modality follows task.goal (image by default; task.goal=position: the GPS adapter, routing: commands).
 task:
   name: scratch
   kind: train
   goal: image
   init: scratch
   freeze: []
-adapter:
-  name: image
 optim:
   lr: 5e-4
   schedule: cosine

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -26,15 +27,38 @@ def architecture(backbone_cfg: Mapping[str, Any]) -> dict[str, Any]:
     return {key: backbone_cfg[key] for key in ARCH_KEYS}
 
 
-def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: ViNT) -> nn.Module:
-    """Build a registered goal adapter for ``model`` (its token size and encoder passed where relevant)."""
+def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: ViNT | ViNTConfig) -> nn.Module:
+    """Build registered goal adapter ``name`` for a model (a ViNT or its config).
+
+    Every builder is called alike: of the model's token size (``token_dim``), observation encoder
+    (``encoder``) and fusion (``late_fusion``) it gets those its signature names, plus ``kwargs``.
+    """
     builder = get_adapter(name)
-    if name == "image":
-        return builder(encoder=model.config.obs_encoder, late_fusion=model.config.late_fusion, **kwargs)
-    return builder(token_dim=model.obs_encoding_size, **kwargs)
+    config = model.config if isinstance(model, ViNT) else model
+    context = {"token_dim": config.obs_encoding_size, "encoder": config.obs_encoder, "late_fusion": config.late_fusion}
+    accepted = inspect.signature(builder).parameters
+    return builder(**{k: v for k, v in context.items() if k in accepted and k not in kwargs}, **kwargs)
 
 
 GOAL_PREFIXES = tuple(f"{name}." for name in GOAL_ADAPTER_MODULES)
+# the goal adapter of official ViNT files (the original early-fusion image encoder), and of model files that
+# record none
+OFFICIAL_GOAL_ADAPTER = "image"
+
+
+def goal_adapter_of(path: str | Path) -> str:
+    """The registered name of the goal adapter a weights file holds (a model file's record, else official)."""
+    try:
+        spec = load_checkpoint(path).get("goal_encoder") or {}
+    except CheckpointError:
+        return OFFICIAL_GOAL_ADAPTER
+    return spec.get("name") or OFFICIAL_GOAL_ADAPTER
+
+
+def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> ViNT:
+    """A ViNT with constructor arguments ``config`` and the goal adapter ``{"name", "kwargs"}`` built in."""
+    arch = ViNTConfig(**config)
+    return ViNT(**config, goal_encoder=build_goal_encoder(goal_encoder["name"], goal_encoder.get("kwargs") or {}, arch))
 
 
 def load_weights(model: ViNT, path: str, strict: bool = False, skip_goal: bool = False) -> tuple[list[str], list[str]]:
@@ -110,15 +134,13 @@ def save_trained_parts(path: str | Path, model: ViNT, goal_encoder: Mapping[str,
 def load_model(path: str | Path) -> ViNT:
     """Rebuild a model from a vint_adapt model file (full, or partial on top of its referenced base)."""
     payload = load_checkpoint(path)
-    model = ViNT(**payload["model_config"])
-    spec = payload.get("goal_encoder") or {"name": "image", "kwargs": {}}
-    if spec["name"] != "image":
-        model.set_goal_encoder(build_goal_encoder(spec["name"], spec.get("kwargs") or {}, model))
+    spec = payload.get("goal_encoder") or {"name": OFFICIAL_GOAL_ADAPTER, "kwargs": {}}
+    model = build_vint(payload["model_config"], spec)
     if payload.get("partial"):
         base = payload.get("base_checkpoint")
         if not base:
             raise CheckpointError(f"{path}: a partial checkpoint without base_checkpoint")
-        load_weights(model, base, strict=False, skip_goal=spec["name"] != "image")
+        load_weights(model, base, strict=False, skip_goal=goal_adapter_of(base) != spec["name"])
         load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=False)
     else:
         load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=True)
