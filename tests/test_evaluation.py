@@ -139,6 +139,20 @@ def _tiny_checkpoint(path: Path, goal: str) -> Path:
                       waypoint_spacing=1, metric_waypoint_spacing=2.0, fps=4.0)
 
 
+def _check_legend_beside_map(png: Path, town: str) -> None:
+    """The rollout legend sits right of the map: the map's top-left corner is the map, the panel is white."""
+    from PIL import Image
+
+    from vint_adapt.evaluation.pictures import _flat_raster
+    from vint_adapt.sim.towns import get_town, load_town_config
+
+    raster = _flat_raster(get_town(load_town_config(town))).image
+    picture = np.asarray(Image.open(png).convert("RGB"))
+    assert picture.shape[1] > raster.shape[1] + 100 and picture.shape[0] >= raster.shape[0]
+    np.testing.assert_array_equal(picture[:12, :60], raster[:12, :60])  # no legend box over the map
+    assert (picture[:, raster.shape[1]:] != 255).any()  # the legend text is in the panel
+
+
 def _check_summary(summary: dict, out: Path, goal: str, town: str, episodes: int) -> None:
     assert set(SUMMARY_KEYS) <= set(summary), set(SUMMARY_KEYS) - set(summary)
     assert summary["schema"] == "vint_adapt.eval/1"
@@ -152,6 +166,7 @@ def _check_summary(summary: dict, out: Path, goal: str, town: str, episodes: int
     for name in ("episodes_csv", "lane_npz", "rollout_png", "frames_png", "frames_gif", "summary_json"):
         assert Path(summary["files"][name]).is_file(), name
         assert Path(summary["files"][name]).parent == out
+    _check_legend_beside_map(Path(summary["files"]["rollout_png"]), town)
     with open(out / "episodes.csv", newline="") as handle:
         reader = csv.DictReader(handle)
         assert reader.fieldnames == EpisodeResult.fields()
@@ -167,7 +182,7 @@ def test_cli_evaluates_a_tiny_checkpoint(tmp_path, goal):
     proc = run_cli("task=evaluate", f"checkpoint={model if goal == 'image' else tmp_path}", "env=test",
                    "eval.episodes=1", "eval.max_steps=4", "eval.route_length=60", "logger.wandb=false",
                    f"hydra.run.dir={run_dir}", cwd=REPO, timeout=300)
-    assert "[vint_adapt] evaluation" in proc.stdout
+    assert "][INFO] - evaluation (" in proc.stdout  # through logging: in the job log and on the console
     top = json.loads((run_dir / "summary.json").read_text())
     summary = top["evaluation"]
     _check_summary(summary, run_dir / "eval", goal, "test", 1)

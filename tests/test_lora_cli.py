@@ -86,7 +86,7 @@ def test_trainable_parameters_are_lora_only(lora_sweep, task: str) -> None:
     summary = json.loads((job / "summary.json").read_text())
     assert summary["lora"] is True and summary["adapter"] == adapter and summary["global_steps"] == 2
     n_trainable, n_total = summary["trainable_params"], summary["total_params"]
-    assert f"[vint_adapt] {task}: {n_trainable:,} of {n_total:,} parameters trainable" in stdout
+    assert f"{task}: {n_trainable:,} of {n_total:,} parameters trainable" in stdout
 
     # the same count from the LoRA settings the run recorded, on a fresh model of the same architecture
     payload = load_checkpoint(job / "lora_adapter")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +11,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.config import validate
+
+log = logging.getLogger(__name__)
 
 
 def run_dir() -> Path:
@@ -47,7 +50,7 @@ def collect(cfg: DictConfig) -> dict[str, Any]:
         root = collect_dataset(town, Path(cfg.data.root), hours=hours, seed=cfg.data.collect_seed)
     else:
         root = ensure_town_dataset(cfg.paths.cache_dir, town, hours, cfg.data.collect_seed)
-    print(f"[vint_adapt] dataset ready: {root}")
+    log.info("dataset ready: %s", root)
     return {"task": "collect", "town": town.name, "hours": hours, "dataset": str(root)}
 
 

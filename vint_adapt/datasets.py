@@ -32,8 +32,7 @@ def ensure_town_dataset(cache_dir: str | Path, town: Any, hours: float, seed: in
     town = resolve_town_config(town, camera)
     root = town_dataset_dir(cache_dir, town, hours, seed)
     if not (root / "train" / "traj_names.txt").is_file():
-        log.info("no cached dataset for town '%s' (%g h, seed %d): collecting it into %s", town.name, hours, seed, root)
-        print(f"[vint_adapt] collecting {hours:g} h of driving in town '{town.name}' into {root} (cached)")
+        log.info("collecting %g h of driving in town '%s' (seed %d) into %s (cached)", hours, town.name, seed, root)
         collect_dataset(town, root, hours=hours, seed=seed, progress=progress)
     return root
 

@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import logging
 import os
 import re
 from dataclasses import asdict, dataclass, field
@@ -98,6 +99,8 @@ TARGET_GROUPS: dict[str, str] = {
 
 DEFAULT_TARGETS: tuple[str, ...] = ("attention", "feedforward", "compress", "mlp")
 EXCLUDED_PREFIX = "decoder.sa_layer"  # the unused template layer: never adapted
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -394,7 +397,7 @@ def apply_lora(
     peft_model._lora_param_order = param_order
     if verbose:
         trainable, total = trainable_parameters(peft_model)
-        print(
+        log.info(
             f"LoRA r={settings.rank} alpha={settings.alpha:g} on {len(names)} modules: trainable "
             f"{trainable:,} / {total:,} parameters ({100.0 * trainable / total:.3f} %)"
         )

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import logging
 import sys
+import warnings
 
 # glibc mallopt parameters (malloc.h)
 _M_TRIM_THRESHOLD = -1
@@ -34,3 +36,24 @@ def keep_freed_memory() -> bool:
         return False
     _applied = bool(mallopt(_M_MMAP_MAX, 0)) and bool(mallopt(_M_TRIM_THRESHOLD, 1 << 30))
     return _applied
+
+
+class _DropLightningTips(logging.Filter):
+    """Drops Lightning's advertising tips (e.g. to install its cloud logger)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:  # noqa: D102 - logging hook
+        return "Tip:" not in record.getMessage()
+
+
+def configure_logging() -> None:
+    """Every message once, in the job log Hydra set up: Lightning's own console handlers removed (its records
+    reach the root handlers instead), its tips and a deprecation warning of its pytree helper silenced."""
+    import lightning.pytorch  # noqa: F401 - attaches Lightning's handlers, removed below
+
+    for name in ("lightning", "lightning.pytorch", "lightning.fabric"):
+        logger = logging.getLogger(name)
+        for handler in list(logger.handlers):
+            logger.removeHandler(handler)
+        logger.propagate = True
+    logging.getLogger("lightning.pytorch.utilities.rank_zero").addFilter(_DropLightningTips())
+    warnings.filterwarnings("ignore", message=r".*isinstance\(treespec, LeafSpec\)` is deprecated")

@@ -55,7 +55,6 @@ def pretrained_backbone(cfg: DictConfig) -> str:
     shipped = shipped_backbone(architecture(cfg.backbone))
     if shipped is not None:
         log.info("using the shipped pretrained backbone %s", shipped)
-        print(f"[vint_adapt] using the shipped pretrained backbone {shipped}")
         return str(shipped)
 
     overrides = [f"task={cfg.task.pretrain_recipe}"] + [
@@ -66,7 +65,7 @@ def pretrained_backbone(cfg: DictConfig) -> str:
     out_dir = Path(cfg.paths.cache_dir) / "backbones" / f"pretrain-{key}"
     path = out_dir / MODEL_FILE
     if path.is_file():
-        print(f"[vint_adapt] using cached pretrained backbone {path}")
+        log.info("using cached pretrained backbone %s", path)
         return str(path)
     command = "python -m vint_adapt " + " ".join(overrides)
     if not cfg.task.auto_pretrain:
@@ -75,8 +74,8 @@ def pretrained_backbone(cfg: DictConfig) -> str:
             f"backbone.checkpoint=<official vint.pth or model.pt>, or make one with:\n  {command}\n"
             f"(or allow task.auto_pretrain=true to make it now into {out_dir})"
         )
-    print(f"[vint_adapt] no pretrained backbone configured: running the pretrain recipe now ({command}); "
-          f"the result is cached in {out_dir}")
+    log.info("no pretrained backbone configured: running the pretrain recipe now (%s); the result is cached in %s",
+             command, out_dir)
     result = run_training(pre_cfg, out_dir)
     return result["model_path"]
 
@@ -154,8 +153,8 @@ def frozen_obs_features(
             offsets[split].append(row)
             tables.append(cache.get_or_compute(model.obs_encoder, traj.frames))
             row += len(traj)
-    print(f"[vint_adapt] frozen observation encoder: {row} frame features ready in {time.time() - started:.1f} s "
-          f"({cache.hits} cached, {cache.misses} computed); training steps skip the encoder")
+    log.info(f"frozen observation encoder: {row} frame features ready in {time.time() - started:.1f} s "
+             f"({cache.hits} cached, {cache.misses} computed); training steps skip the encoder")
     return torch.cat(tables), offsets
 
 
@@ -278,9 +277,9 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         share_frames=cfg.data.window_group > 1 and features is None,
     )
     n_trainable, n_total = count_parameters(model)
-    print(f"[vint_adapt] {cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "
-          f"({100 * n_trainable / max(1, n_total):.2f} %); {len(train)} train trajectories "
-          f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
+    log.info(f"{cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "
+             f"({100 * n_trainable / max(1, n_total):.2f} %); {len(train)} train trajectories "
+             f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
     if not val:
         log.warning("the datasets have no test split: validation is skipped, 'best' follows the training loss")
     resume = resume_path(cfg, run_dir)

@@ -74,9 +74,14 @@ def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], pa
     for k, result in enumerate(results):
         lines.append(f"ep {k} (seed {result.seed}): success {result.success:.2f}, in-lane {result.in_lane:.2f}, "
                      f"{result.failure or 'arrived'}")
-    draw.rectangle([4, 4, 12 + 6 * max((len(s) for s in lines), default=0), 8 + 12 * len(lines)], fill=(255, 255, 255))
+    # the legend goes in a panel right of the map (never over it), as tall as it needs
+    panel = 16 + 6 * max((len(s) for s in lines), default=0)
+    sheet = Image.new("RGB", (image.width + panel, max(image.height, 12 + 12 * len(lines))), (255, 255, 255))
+    sheet.paste(image, (0, 0))
+    legend = ImageDraw.Draw(sheet)
     for i, line in enumerate(lines):
-        draw.text((8, 6 + 12 * i), line, fill=(0, 0, 0))
+        legend.text((image.width + 8, 6 + 12 * i), line, fill=(0, 0, 0))
+    image = sheet
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     image.save(path)

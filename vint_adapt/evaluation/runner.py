@@ -58,6 +58,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -72,6 +73,8 @@ from vint_adapt.evaluation.goals import GOAL_HORIZON_S, GoalProvider
 from vint_adapt.evaluation.metrics import (LANE_KEYS, EpisodeResult, EvalMetrics, LaneSamples, lane_statistics,
                                            write_episodes_csv)
 from vint_adapt.geometry import sim_to_world, to_robot_frame
+
+log = logging.getLogger(__name__)
 
 SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
@@ -553,9 +556,9 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
         target = str(kind)
     policy, meta = make_policy(target, town, settings, waypoint_spacing)
     summary = evaluate(town, policy, settings, out_dir, meta=meta)
-    print(f"[vint_adapt] evaluation ({summary['policy']}, goal={summary['goal']}, town={summary['town']}, "
-          f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
-          f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
-          f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
-          f"{summary['steps_per_s']:.1f} steps/s -> {out_dir}")
+    log.info(f"evaluation ({summary['policy']}, goal={summary['goal']}, town={summary['town']}, "
+             f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
+             f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
+             f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
+             f"{summary['steps_per_s']:.1f} steps/s -> {out_dir}")
     return summary
