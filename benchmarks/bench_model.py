@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
-import os
 import sys
 import time
 from dataclasses import asdict
@@ -36,7 +34,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import device_name, interleaved_medians, load_average, matmul_gflops  # noqa: E402
+from benchmarks.common import device_name, interleaved_medians, load_average, matmul_gflops, write_json  # noqa: E402
 from vint_adapt import ViNT  # noqa: E402
 from vint_adapt.inference import ViNTPolicy, inference_copy  # noqa: E402
 from vint_adapt.lora import LoraSettings, apply_lora  # noqa: E402
@@ -336,11 +334,7 @@ def main() -> None:
     results["machine"]["load_average_end"] = load_average()
     results["wall_s"] = time.perf_counter() - t0
     print_table(results)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(results, indent=2))
-    os.replace(tmp, out)
+    out = write_json(args.out, results)
     print(f"\nwrote {out} ({results['wall_s']:.0f} s)")
 
 

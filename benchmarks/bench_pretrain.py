@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -32,7 +30,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.bench_model import H, W, make_step  # noqa: E402
-from benchmarks.common import device_name, interleaved_medians, load_average  # noqa: E402
+from benchmarks.common import device_name, interleaved_medians, load_average, write_json  # noqa: E402
 from vint_adapt import ViNT  # noqa: E402
 from vint_adapt.data.transforms import distinct_frames, normalize_frames  # noqa: E402
 from vint_adapt.model.fast import optimize_for_speed  # noqa: E402
@@ -104,11 +102,7 @@ def main() -> None:
     for name, row in rows.items():
         print(f"  {name:22s} {row['median_s'] * 1e3:8.1f} ms/step  {row['samples_per_s']:6.1f} samples/s  "
               f"x{row['x_vs_optimized']:4.2f} vs optimized  x{row['x_vs_plain']:4.2f} vs plain")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(results, indent=2))
-    os.replace(tmp, out)
+    out = write_json(args.out, results)
     print(f"wrote {out} ({results['wall_s']:.0f} s)")
 
 

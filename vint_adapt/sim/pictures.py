@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -22,21 +23,10 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
                   camera: str | None = None) -> list[Path]:
     """Drive one route in town ``name``; write ``town_<name>.png`` (map + route) and ``frames_<name>.png``
     (``frames_<name>_<camera>.png`` when another ``camera`` than the town's own is asked for)."""
-    from vint_adapt.sim.autopilot import RouteAutopilot
-    from vint_adapt.sim.env import TownEnv
     from vint_adapt.sim.raster import rasterize
 
     config = load_town_config(name)
-    env = TownEnv(resolve_town_config(config, camera), traffic=True, max_steps=None, min_route_length=250.0)
-    obs, _ = env.reset(seed=seed)
-    autopilot = RouteAutopilot()
-    shots = [obs]
-    for step in range(frames * every):
-        obs, _, terminated, _, _ = env.drive(autopilot)
-        if (step + 1) % every == 0:
-            shots.append(obs)
-        if terminated or len(shots) >= frames:
-            break
+    env, shots = drive_frames(name, frames, every, seed, camera)
     x0, y0, x1, y1 = env.town.bounds
     # the overview is drawn without ground grain (it only bloats the PNG); the frame strip shows the real look
     flat = Town(dataclasses.replace(env.config, texture=0.0))
@@ -66,27 +56,29 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
     return [map_path, strip_path]
 
 
-def drive_frames(name: str, count: int, every: int = 6, seed: int = 0, camera: str | None = None) -> list[np.ndarray]:
-    """``count`` camera frames, ``every`` policy steps apart, of the autopilot driving a route in town ``name``."""
+def drive_frames(name: str, count: int, every: int = 6, seed: int = 0,
+                 camera: str | None = None) -> tuple[Any, list[np.ndarray]]:
+    """The env and up to ``count`` camera frames (the first, then every ``every`` policy steps) of the autopilot
+    driving a route in town ``name``."""
     from vint_adapt.sim.autopilot import RouteAutopilot
     from vint_adapt.sim.env import TownEnv
 
     env = TownEnv(resolve_town_config(load_town_config(name), camera), traffic=True, max_steps=None,
                   min_route_length=250.0)
     obs, _ = env.reset(seed=seed)
-    autopilot, shots = RouteAutopilot(), []
+    autopilot, shots = RouteAutopilot(), [obs]
     for step in range(count * every):
         obs, _, terminated, _, _ = env.drive(autopilot)
         if (step + 1) % every == 0:
             shots.append(obs)
         if terminated or len(shots) >= count:
             break
-    return shots
+    return env, shots
 
 
 def gallery(names: list[str], out: Path, per_town: int = 3, zoom: int = 2) -> Path:
     """``gallery.png``: one row of frames per town (e.g. generated source towns, then the target for contrast)."""
-    rows = [drive_frames(name, per_town) for name in names]
+    rows = [drive_frames(name, per_town + 1)[1][1:] for name in names]  # skip the standing start
     h, w = rows[0][0].shape[:2]
     pad = 4
     sheet = np.full((len(rows) * (h + pad) + pad, per_town * (w + pad) + pad, 3), 255, np.uint8)
