@@ -87,3 +87,18 @@ def test_feature_cache_trains_like_the_image_path(workspace: Path, tiny_backbone
     for key, value in models["false"].items():
         torch.testing.assert_close(models["true"][key], value, rtol=1e-4, atol=5e-5, msg=key)
     assert any(p.name.startswith("frame_features_") for p in (workspace / ".cache" / "features").iterdir())
+
+
+def test_last_checkpoint_follows_every_validation_even_without_improvement(workspace: Path, tiny_backbone: Path) -> None:
+    """Frozen encoders (BN in eval mode) and lr 0: the validation loss is the same every epoch, so "best" never
+    improves after the first; last.ckpt must still hold the last epoch (Lightning 2.6's save_last alone
+    would leave it at the first)."""
+    run_dir = workspace / "no_improvement"
+    run_cli("task=frozen_encoder", *_without("trainer.max_epochs"), "trainer.max_epochs=3", "optim.lr=0",
+            f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
+            f"hydra.run.dir={run_dir}", cwd=workspace)
+    checkpoints = run_dir / "checkpoints"
+    assert torch.load(checkpoints / "last.ckpt", weights_only=False)["global_step"] == 6
+    (best,) = checkpoints.glob("best-*.ckpt")
+    assert best.name == "best-epoch=0-step=2.ckpt"
+    assert sorted(p.name for p in checkpoints.iterdir()) == [best.name, "last.ckpt"]

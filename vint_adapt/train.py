@@ -162,12 +162,16 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
     """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging, lr logging and best/last
     checkpoints.
 
-    "best" is by validation loss, or by the training loss when the data has no test split.
+    "best" is by validation loss, or by the training loss when the data has no test split. ``last.ckpt`` is
+    rewritten at every validation (every epoch without one) by a callback of its own: Lightning's
+    ``save_last`` (2.6) rewrites it only when "best" improves, so a resume could lose every step since.
     """
     checkpoint = ModelCheckpoint(
         dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}",
-        monitor="val_total_loss" if has_val else "train/total_loss", mode="min", save_top_k=1, save_last=True,
+        monitor="val_total_loss" if has_val else "train/total_loss", mode="min", save_top_k=1,
     )
+    latest = ModelCheckpoint(dirpath=run_dir / "checkpoints", filename="last", monitor=None, save_top_k=1,
+                             enable_version_counter=False)
     loggers: list[Any] = [CSVLogger(save_dir=str(run_dir), name="csv", version="")]
     if cfg.logger.wandb:
         from lightning.pytorch.loggers import WandbLogger
@@ -179,7 +183,7 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
     # null means "Lightning's default" for every key but check_val_every_n_epoch, where it is a setting
     trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items()
                       if v is not None or k == "check_val_every_n_epoch"}
-    callbacks = [checkpoint, LearningRateMonitor(logging_interval="step")]  # the lr of each group, every logged step
+    callbacks = [checkpoint, latest, LearningRateMonitor(logging_interval="step")]  # the lr of each group, every logged step
     trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=callbacks, **trainer_kwargs)
     return trainer, checkpoint
 

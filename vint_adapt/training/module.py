@@ -186,7 +186,7 @@ class ViNTModule(pl.LightningModule):
         groups = batch.get("traj_index") if self.share_frames else None
         losses = self._losses(colour_augment_batch(batch, self.colour_jitter, groups))
         if not torch.isfinite(losses["total_loss"]):
-            last = getattr(self.trainer.checkpoint_callback, "last_model_path", "") or "none saved yet"
+            last = self._last_saved_checkpoint()
             raise NonFiniteLossError(
                 f"non-finite training loss ({losses['total_loss'].item()}) at global step {self.global_step}, "
                 f"epoch {self.current_epoch}; stopping. Last good checkpoint: {last}. Lower optim.lr, set "
@@ -196,6 +196,14 @@ class ViNTModule(pl.LightningModule):
         self.train_metrics.update(losses, batch_size)
         self.log("train/total_loss_step", losses["total_loss"], prog_bar=True, batch_size=batch_size)
         return losses["total_loss"]
+
+    def _last_saved_checkpoint(self) -> str:
+        """The most recently written checkpoint of this fit, or "none saved yet"."""
+        import os
+
+        paths = [path for callback in self.trainer.checkpoint_callbacks
+                 for path in (callback.last_model_path, callback.best_model_path) if path and os.path.isfile(path)]
+        return max(paths, key=os.path.getmtime) if paths else "none saved yet"
 
     def on_train_epoch_end(self) -> None:  # noqa: D102 - Lightning hook
         self.log_dict(self.train_metrics.compute(), sync_dist=True)
