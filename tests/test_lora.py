@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import logging
 import math
 import re
 
@@ -125,7 +126,7 @@ def expected_lora_params(model: nn.Module, names: list[str], rank: int) -> int:
     return total
 
 
-def test_default_targets_and_trainable_count(capsys) -> None:
+def test_default_targets_and_trainable_count(caplog) -> None:
     reference = small_vint()
     names = resolve_targets(reference, None)
     assert names == [
@@ -135,8 +136,9 @@ def test_default_targets_and_trainable_count(capsys) -> None:
         *[f"decoder.output_layers.{i}" for i in range(5)],
     ]
     total_before = sum(p.numel() for p in reference.parameters())
-    model = apply_lora(small_vint(), rank=RANK, alpha=8)
-    assert "trainable" in capsys.readouterr().out
+    with caplog.at_level(logging.INFO, logger="vint_adapt.lora"):
+        model = apply_lora(small_vint(), rank=RANK, alpha=8)
+    assert "trainable" in caplog.text
     trainable, total = trainable_parameters(model)
     expected = expected_lora_params(reference, names, RANK)
     assert trainable == expected
