@@ -1,5 +1,5 @@
 # @package _global_
-# A small pretraining (8 generated source towns x 0.02 h, 600 steps, ~6 min on 2 CPU cores): what an on-demand
+# A small pretraining (4 generated source towns x 0.1 h, 600 steps, ~6 min on 2 CPU cores): what an on-demand
 # pretraining runs with task.pretrain_recipe=pretrain_small, e.g. for an architecture the shipped backbone does
 # not have. It steers a little; the shipped backbone (conf/task/pretrain.yaml's recipe) is the one to adapt.
 defaults:
@@ -8,8 +8,9 @@ defaults:
 task:
   name: pretrain_small
 data:
-  towns: [generated:0-7]
-  pool_hours: 0.02
+  towns: [generated:0-3]
+  # 0.1 h a town: a pool of two or three trajectories would give half of them to validation
+  pool_hours: 0.1
 trainer:
   max_steps: 600
   val_check_interval: 200
