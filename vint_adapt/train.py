@@ -20,11 +20,9 @@ from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task
 from vint_adapt.training.build import (
-    GOAL_PREFIXES,
     architecture,
     build_vint,
     count_parameters,
-    goal_adapter_of,
     freeze,
     load_weights,
     save_model,
@@ -106,10 +104,8 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     base, new_adapter = None, True
     if cfg.task.init == "pretrained":
         base = pretrained_backbone(cfg)
-        new_adapter = goal_adapter_of(base) != spec["name"]
-        missing, unexpected = load_weights(model, base, strict=False, skip_goal=new_adapter)
-        if new_adapter:  # the fresh adapter's keys are missing from the backbone by design
-            missing = [key for key in missing if not key.startswith(GOAL_PREFIXES)]
+        missing, unexpected, goal_loaded = load_weights(model, base, strict=False, goal_adapter=spec["name"])
+        new_adapter = not goal_loaded
         if missing or unexpected:
             log.warning("loading %s: missing keys %s, unexpected keys %s", base, missing, unexpected)
     freeze(model, cfg.task.freeze)

@@ -46,13 +46,14 @@ GOAL_PREFIXES = tuple(f"{name}." for name in GOAL_ADAPTER_MODULES)
 OFFICIAL_GOAL_ADAPTER = "image"
 
 
-def goal_adapter_of(path: str | Path) -> str:
-    """The registered name of the goal adapter a weights file holds (a model file's record, else official)."""
+def read_weights(path: str | Path) -> tuple[Mapping[str, Any], str]:
+    """A weights file's state_dict and the registered name of the goal adapter it holds (a model file's
+    record; official files hold the original image encoder)."""
     try:
-        spec = load_checkpoint(path).get("goal_encoder") or {}
+        payload = load_checkpoint(path)
     except CheckpointError:
-        return OFFICIAL_GOAL_ADAPTER
-    return spec.get("name") or OFFICIAL_GOAL_ADAPTER
+        return load_official_checkpoint(path), OFFICIAL_GOAL_ADAPTER
+    return payload["state_dict"], (payload.get("goal_encoder") or {}).get("name") or OFFICIAL_GOAL_ADAPTER
 
 
 def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> ViNT:
@@ -61,18 +62,22 @@ def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> Vi
     return ViNT(**config, goal_encoder=build_goal_encoder(goal_encoder["name"], goal_encoder.get("kwargs") or {}, arch))
 
 
-def load_weights(model: ViNT, path: str, strict: bool = False, skip_goal: bool = False) -> tuple[list[str], list[str]]:
+def load_weights(model: ViNT, path: str | Path, strict: bool = False,
+                 goal_adapter: str | None = None) -> tuple[list[str], list[str], bool]:
     """Load an official ViNT file or a vint_adapt model file into ``model`` (shape mismatches fail).
 
-    ``skip_goal`` ignores the file's goal encoder, for a model whose goal adapter was replaced.
+    ``goal_adapter`` (the model's adapter name): the file's goal adapter weights load only when the file holds
+    the same adapter; otherwise they are ignored and the model's fresh adapter keys are not reported missing.
+    Returns ``(missing, unexpected, goal_loaded)``.
     """
-    try:
-        state_dict = load_checkpoint(path)["state_dict"]
-    except CheckpointError:
-        state_dict = load_official_checkpoint(path)
-    if skip_goal:
+    state_dict, held = read_weights(path)
+    goal_loaded = goal_adapter is None or held == goal_adapter
+    if not goal_loaded:
         state_dict = {k: v for k, v in state_dict.items() if not k.startswith(GOAL_PREFIXES)}
-    return load_state_dict_checked(model, state_dict, source=str(path), strict=strict)
+    missing, unexpected = load_state_dict_checked(model, state_dict, source=str(path), strict=strict)
+    if not goal_loaded:  # the fresh adapter's keys are missing from the file by design
+        missing = [key for key in missing if not key.startswith(GOAL_PREFIXES)]
+    return missing, unexpected, goal_loaded
 
 
 FREEZE_GROUPS = {
@@ -140,7 +145,7 @@ def load_model(path: str | Path) -> ViNT:
         base = payload.get("base_checkpoint")
         if not base:
             raise CheckpointError(f"{path}: a partial checkpoint without base_checkpoint")
-        load_weights(model, base, strict=False, skip_goal=goal_adapter_of(base) != spec["name"])
+        load_weights(model, base, strict=False, goal_adapter=spec["name"])
         load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=False)
     else:
         load_state_dict_checked(model, payload["state_dict"], source=str(path), strict=True)
