@@ -21,9 +21,7 @@ def main(cfg: DictConfig) -> float | None:
     os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
     os.environ.setdefault("WANDB_MODE", cfg.logger.wandb_mode)
     from vint_adapt.app import run
-    from vint_adapt.runtime import configure_logging
 
-    configure_logging()
     summary = run(cfg)
     return summary.get("metrics", {}).get("val_total_loss") if isinstance(summary, dict) else None
 

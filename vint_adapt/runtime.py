@@ -46,8 +46,9 @@ class _DropLightningTips(logging.Filter):
 
 
 def configure_logging() -> None:
-    """Every message once, in the job log Hydra set up: Lightning's own console handlers removed (its records
-    reach the root handlers instead), its tips and a deprecation warning of its pytree helper silenced."""
+    """Every Lightning message once, in the job log Hydra set up: Lightning's own console handlers removed (its
+    records reach the root handlers instead), its tips and a deprecation warning of its pytree helper silenced.
+    Idempotent; called where a Trainer is built."""
     import lightning.pytorch  # noqa: F401 - attaches Lightning's handlers, removed below
 
     for name in ("lightning", "lightning.pytorch", "lightning.fabric"):
@@ -55,5 +56,7 @@ def configure_logging() -> None:
         for handler in list(logger.handlers):
             logger.removeHandler(handler)
         logger.propagate = True
-    logging.getLogger("lightning.pytorch.utilities.rank_zero").addFilter(_DropLightningTips())
+    rank_zero = logging.getLogger("lightning.pytorch.utilities.rank_zero")
+    if not any(isinstance(f, _DropLightningTips) for f in rank_zero.filters):
+        rank_zero.addFilter(_DropLightningTips())
     warnings.filterwarnings("ignore", message=r".*isinstance\(treespec, LeafSpec\)` is deprecated")

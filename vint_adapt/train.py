@@ -162,6 +162,9 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
     rewritten at every validation (every epoch without one) by a callback of its own: Lightning's
     ``save_last`` (2.6) rewrites it only when "best" improves, so a resume could lose every step since.
     """
+    from vint_adapt.runtime import configure_logging
+
+    configure_logging()  # here, not at start-up: collection and evaluation jobs never import Lightning
     checkpoint = ModelCheckpoint(
         dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}",
         monitor="val_total_loss" if has_val else "train/total_loss", mode="min", save_top_k=1,

@@ -98,9 +98,9 @@ class ViNTDataModule(pl.LightningDataModule):
         window_group: int = 1,
     ) -> None:
         super().__init__()
-        if frame_offsets is None:  # shared frames are found by their row in the run's table
-            frame_offsets = (trajectory_offsets(train), trajectory_offsets(val))
-        train_offsets, val_offsets = frame_offsets if frame_offsets is not None else (None, None)
+        # items carry their frames' rows in a table (the feature cache's, else one per split): shared frames
+        # are found by them
+        train_offsets, val_offsets = frame_offsets or (trajectory_offsets(train), trajectory_offsets(val))
         self.train_set = ViNTDataset(train, task, seed=seed, frame_offsets=train_offsets, **sampling)
         self.val_set = ViNTDataset(val, task, seed=seed + 1, frame_offsets=val_offsets, **sampling) if val else None
         if len(self.train_set) == 0:
