@@ -14,3 +14,7 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  job_logging:
+    handlers:
+      file:
+        class: vint_adapt.runtime.JobLogFile  # a clear error when the run folder is read-only

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -43,6 +44,25 @@ def run_cli(*overrides: str, cwd: Path, check: bool = True, timeout: int = 600) 
     if check and proc.returncode != 0:
         raise AssertionError(f"vint_adapt {' '.join(overrides)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
     return proc
+
+
+@contextlib.contextmanager
+def hydra_context():
+    """Hydra initialised on ``conf/`` for the block (code that composes further configs runs inside it);
+    yields ``compose(*overrides)``."""
+    from hydra import compose, initialize_config_dir
+
+    from vint_adapt.config import register_configs
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        yield lambda *overrides: compose(config_name="config", overrides=list(overrides))
+
+
+def compose_config(*overrides: str):
+    """The root config as Hydra composes it for ``python -m vint_adapt <overrides>`` (no job is run)."""
+    with hydra_context() as compose:
+        return compose(*overrides)
 
 
 @pytest.fixture

@@ -14,7 +14,7 @@ import torch
 
 os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 
-from tests.conftest import REPO, run_cli  # noqa: E402
+from tests.conftest import REPO, compose_config, run_cli  # noqa: E402
 from vint_adapt.evaluation.controller import (  # noqa: E402
     EGO_HALF_LENGTH,
     lookahead_point,
@@ -250,17 +250,6 @@ def test_run_camera_and_its_checks():
     for override, key in (("data.camera=fisheye", "data.camera"), ("eval.goal_pace=sprint", "eval.goal_pace")):
         with pytest.raises(ValueError, match=key):
             validate(compose_config(override))
-
-
-def compose_config(*overrides: str):
-    """The root config as Hydra composes it for ``python -m vint_adapt <overrides>`` (no job is run)."""
-    from hydra import compose, initialize_config_dir
-
-    from vint_adapt.config import register_configs
-
-    register_configs()
-    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
 
 
 def load_town_config_dict(name):

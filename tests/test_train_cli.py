@@ -15,7 +15,9 @@ import numpy as np
 import pytest
 import torch
 
-from tests.conftest import TINY, run_cli
+from tests.conftest import TINY, compose_config, hydra_context, run_cli
+from vint_adapt.config import validate
+from vint_adapt.train import build_run_model, pretrained_backbone
 from vint_adapt.training.build import load_model
 
 REGIMES = ["image_finetune", "frozen_encoder", "scratch", "gps_adapt", "command_adapt"]
@@ -133,12 +135,9 @@ def test_adapter_only_steps_train_the_adapter_as_on_a_frozen_backbone_then_every
         assert not _same(_state(base, prefix), _state(models["released"], prefix)), prefix
 
 
-def test_negative_adapter_only_steps_is_a_clear_error(workspace: Path, tiny_backbone: Path) -> None:
-    proc = run_cli("task=gps_adapt", "optim.adapter_only_steps=-1", *TINY, f"backbone.checkpoint={tiny_backbone}",
-                   f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={workspace / 'adapter_only_negative'}",
-                   cwd=workspace, check=False)
-    assert proc.returncode != 0
-    assert "optim.adapter_only_steps must be >= 0, got -1" in proc.stderr + proc.stdout
+def test_negative_adapter_only_steps_is_a_clear_error() -> None:
+    with pytest.raises(ValueError, match=r"optim.adapter_only_steps must be >= 0, got -1"):
+        validate(compose_config("task=gps_adapt", "optim.adapter_only_steps=-1", "paths.cache_dir=unused"))
 
 
 def test_bf16_mixed_whole_model_run_with_adapter_lr(workspace: Path, tiny_backbone: Path) -> None:
@@ -189,8 +188,12 @@ def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backb
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
     assert first_epoch.is_file() and not (killed_dir / "model.pt").exists()
+    timer_state = next(v for k, v in torch.load(first_epoch, weights_only=True)["callbacks"].items() if "Timer" in k)
+    seconds_before_kill = timer_state["time_elapsed"]["train"]
 
     run_cli(*common, f"hydra.run.dir={killed_dir}", "task.resume=auto", cwd=workspace)
+    # the training time adds up both segments, not the last one alone
+    assert json.loads((killed_dir / "train_summary.json").read_text())["train_seconds"] > seconds_before_kill > 0
     a, b = load_model(straight_dir / "model.pt"), load_model(killed_dir / "model.pt")
     for key, value in a.state_dict().items():
         torch.testing.assert_close(b.state_dict()[key], value, rtol=0, atol=1e-6, msg=key)
@@ -203,18 +206,21 @@ def test_resume_after_kill_matches_uninterrupted_run(workspace: Path, tiny_backb
 
 
 def test_wrong_types_and_unknown_choices_are_clear_errors(workspace: Path) -> None:
-    bad_type = run_cli("trainer.max_steps=abc", cwd=workspace, check=False)
-    assert bad_type.returncode != 0 and "max_steps" in bad_type.stderr
-    unknown_task = run_cli("task=nope", cwd=workspace, check=False)
-    assert unknown_task.returncode != 0 and "gps_adapt" in unknown_task.stderr and "scratch" in unknown_task.stderr
-    unknown_freeze = run_cli("task.freeze=[wheels]", cwd=workspace, check=False)
-    assert "task.freeze" in unknown_freeze.stderr and "obs_encoder" in unknown_freeze.stderr
-    unknown_key = run_cli("data.hourz=1", cwd=workspace, check=False)
-    assert unknown_key.returncode != 0 and "hourz" in unknown_key.stderr
-    unknown_adapter = run_cli("adapter.name=sonar", *TINY, "task.init=scratch", f"paths.cache_dir={workspace / '.cache'}",
-                              cwd=workspace, check=False)
-    assert unknown_adapter.returncode != 0
-    assert "sonar" in unknown_adapter.stderr and "gps" in unknown_adapter.stderr and "command" in unknown_adapter.stderr
+    """Composed as the CLI composes them (no subprocess): each error names the key and, for a choice, the options."""
+    with pytest.raises(Exception, match="max_steps"):
+        compose_config("trainer.max_steps=abc")
+    with pytest.raises(Exception) as unknown_task:
+        compose_config("task=nope")
+    assert "gps_adapt" in str(unknown_task.value) and "scratch" in str(unknown_task.value)
+    with pytest.raises(ValueError, match="task.freeze") as unknown_freeze:
+        validate(compose_config("task.freeze=[wheels]"))
+    assert "obs_encoder" in str(unknown_freeze.value)
+    with pytest.raises(Exception, match="hourz"):
+        compose_config("data.hourz=1")
+    with pytest.raises(Exception) as unknown_adapter:
+        build_run_model(compose_config("adapter.name=sonar", *TINY, "task.init=scratch", "paths.cache_dir=unused"))
+    message = str(unknown_adapter.value)
+    assert "sonar" in message and "gps" in message and "command" in message
 
 
 def test_colour_jitter_through_the_cached_frozen_encoder_is_a_clear_error(workspace: Path, tiny_backbone: Path) -> None:
@@ -225,12 +231,11 @@ def test_colour_jitter_through_the_cached_frozen_encoder_is_a_clear_error(worksp
 
 
 def test_missing_backbone_names_the_command(workspace: Path) -> None:
-    proc = run_cli("task=gps_adapt", "task.auto_pretrain=false", *TINY, f"paths.cache_dir={workspace / 'empty_cache'}",
-                   cwd=workspace, check=False)
-    assert proc.returncode != 0
-    assert "python -m vint_adapt task=pretrain" in proc.stderr
-    # the on-demand pretraining runs the recipe task.pretrain_recipe names, for this run's architecture
-    proc = run_cli("task=gps_adapt", "task.auto_pretrain=false", "task.pretrain_recipe=pretrain_small", *TINY,
-                   f"paths.cache_dir={workspace / 'empty_cache'}", cwd=workspace, check=False)
-    assert proc.returncode != 0
-    assert "python -m vint_adapt task=pretrain_small backbone.context_size=1" in proc.stderr
+    empty = f"paths.cache_dir={workspace / 'empty_cache'}"
+    with hydra_context() as compose:
+        with pytest.raises(FileNotFoundError, match="python -m vint_adapt task=pretrain "):
+            pretrained_backbone(compose("task=gps_adapt", "task.auto_pretrain=false", *TINY, empty))
+        # the on-demand pretraining runs the recipe task.pretrain_recipe names, for this run's architecture
+        with pytest.raises(FileNotFoundError, match="python -m vint_adapt task=pretrain_small backbone.context_size=1"):
+            pretrained_backbone(compose("task=gps_adapt", "task.auto_pretrain=false", "task.pretrain_recipe=pretrain_small",
+                                        *TINY, empty))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import Any
@@ -10,6 +9,7 @@ from typing import Any
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from vint_adapt.atomic import write_json
 from vint_adapt.config import validate
 
 log = logging.getLogger(__name__)
@@ -33,8 +33,11 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         if cfg.task.evaluate_after:
             summary["evaluation"] = evaluate(cfg, checkpoint=summary["model_path"])
     else:
+        from vint_adapt.run_folder import claim_run_dir
+
+        claim_run_dir(out, overwrite=cfg.task.overwrite)  # (a training run claims its folder in run_training)
         summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    write_json(out / "summary.json", summary)
     return summary
 
 

@@ -20,6 +20,7 @@ from typing import Any, Mapping
 
 import torch
 
+from vint_adapt.atomic import write_json
 from vint_adapt.checkpoint import load_checkpoint, save_checkpoint
 
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
@@ -86,9 +87,7 @@ def export_backbone(model_path: str | Path, name: str | None = None, directory: 
         raise ValueError(f"{weights}: {size / 1e6:.1f} MB is over the {MAX_SHIPPED_BYTES / 1e6:.0f} MB limit")
     entry = {"file": weights.name, "sha256": sha256_of(weights), "bytes": size, "dtype": "float16",
              "model_config": meta.get("model_config"), "camera": meta.get("camera"), **info}
-    tmp = record.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(entry, indent=2) + "\n")
-    tmp.replace(record)
+    write_json(record, entry)
     return weights
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 import zipfile
 from collections import OrderedDict
 from pathlib import Path
@@ -221,17 +220,12 @@ def _preview(keys: list[str], limit: int = 8) -> str:
 def save_checkpoint(path: str | os.PathLike, state_dict: Mapping[str, torch.Tensor], **meta: Any) -> Path:
     """Write a weights-only vint_adapt checkpoint atomically. ``meta`` must be plain data (str, numbers,
     lists, dicts): e.g. ``model_config``, ``goal_encoder`` ({"name", "kwargs"}), ``base_checkpoint``."""
+    from vint_adapt.atomic import atomic_write
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT_TAG, **meta, "state_dict": {k: v.detach().cpu() for k, v in state_dict.items()}}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        torch.save(payload, tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_write(path) as handle:
+        torch.save(payload, handle)
     return path
 
 

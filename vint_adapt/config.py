@@ -6,8 +6,11 @@ so a wrong type (``trainer.max_steps=abc``) or an unknown key fails at compositi
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+import math
+import tempfile
+from dataclasses import MISSING, dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
@@ -113,6 +116,7 @@ class TaskConfig:
     pretrain_recipe: str = "pretrain"  # the recipe (conf/task/) such an on-demand pretraining runs
     evaluate_after: bool = True
     resume: Optional[str] = None  # a Lightning .ckpt to resume from, or "auto" (last.ckpt of this run dir)
+    overwrite: bool = False  # a run folder that holds a run: delete its outputs and start again (else refused)
 
 
 @dataclass
@@ -213,8 +217,107 @@ def check_choice(value: str, choices: tuple[str, ...], key: str) -> None:
         raise ValueError(f"config key '{key}' = {value!r} is not one of: {', '.join(choices)}")
 
 
+def _positive(v: Any) -> bool:
+    return v > 0
+
+
+def _non_negative(v: Any) -> bool:
+    return v >= 0
+
+
+def _unit_interval(v: Any) -> bool:
+    return 0 <= v <= 1
+
+
+def _count_or_unlimited(v: Any) -> bool:  # Lightning's -1 = no limit
+    return v == -1 or v >= 1
+
+
+# (key, test, what it needs) for the values the schema's types cannot bound; None always passes (= default)
+BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
+    ("data.pool_hours", _positive, "> 0"), ("data.hours", _positive, "> 0"),
+    ("data.fraction", lambda v: 0 < v <= 1, "in (0, 1]"), ("data.batch_size", _positive, ">= 1"),
+    ("data.window_group", _positive, ">= 1"), ("data.num_workers", _non_negative, ">= 0"),
+    ("data.waypoint_spacing", _positive, ">= 1"), ("data.min_dist_cat", _non_negative, ">= 0"),
+    ("data.max_action_distance", _positive, ">= 1"), ("data.end_slack", _non_negative, ">= 0"),
+    ("data.colour_jitter", _unit_interval, "in [0, 1]"), ("data.metric_waypoint_spacing", _positive, "> 0"),
+    ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
+    ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),
+    ("optim.adapter_lr", _non_negative, ">= 0"), ("optim.bn_calibration_batches", _non_negative, ">= 0"),
+    ("optim.adapter_only_steps", _non_negative, ">= 0"),
+    ("trainer.max_epochs", _count_or_unlimited, "-1 (no limit) or >= 1"),
+    ("trainer.max_steps", _count_or_unlimited, "-1 (no limit) or >= 1"),
+    ("trainer.log_every_n_steps", _positive, ">= 1"),
+    ("lora.rank", _positive, ">= 1"), ("lora.alpha", _positive, "> 0"), ("lora.dropout", lambda v: 0 <= v < 1, "in [0, 1)"),
+    ("eval.episodes", _positive, ">= 1"), ("eval.max_steps", _positive, ">= 1"),
+    ("eval.route_length", _positive, "> 0"), ("eval.goal_horizon_s", _positive, "> 0"),
+    ("eval.oracle_horizon", _positive, ">= 1"), ("eval.strip_frames", _non_negative, ">= 0"),
+    ("eval.lookahead_min", _positive, "> 0"), ("eval.lookahead_time", _non_negative, ">= 0"),
+    ("eval.speed_gain", _positive, "> 0"), ("eval.max_lateral_accel", _positive, "> 0"),
+    ("eval.min_speed", _non_negative, ">= 0"),
+)
+
+
+def check_bounds(cfg: Any) -> None:
+    """Fail on the first value outside its :data:`BOUNDS`, naming the key (and NaN anywhere among them)."""
+    from omegaconf import OmegaConf
+
+    for key, test, need in BOUNDS:
+        value = OmegaConf.select(cfg, key)
+        if value is None:
+            continue
+        if (isinstance(value, float) and math.isnan(value)) or not test(value):
+            raise ValueError(f"{key} must be {need}, got {value}")
+    if cfg.data.max_dist_cat <= cfg.data.min_dist_cat:
+        raise ValueError(f"data.max_dist_cat must be > data.min_dist_cat, got {cfg.data.max_dist_cat} <= "
+                         f"{cfg.data.min_dist_cat}")
+    if any(size <= 0 for size in cfg.data.image_size) or len(cfg.data.image_size) != 2:
+        raise ValueError(f"data.image_size must be two positive sizes [height, width], got {list(cfg.data.image_size)}")
+
+
+def _schemas() -> dict[str, type]:
+    """Each config section's dataclass (``task`` -> TaskConfig, ...), read off :class:`Config`."""
+    return {f.name: f.default_factory for f in fields(Config) if f.default_factory is not MISSING}
+
+
+def check_known_keys(cfg: Any, check_trainer: bool = True) -> None:
+    """Fail on a key no schema declares, e.g. one added with ``+`` (Hydra accepts any): a typo would
+    otherwise be ignored, or fail minutes later. ``trainer.*`` may be any ``lightning.pytorch.Trainer``
+    argument (read from its signature, so only when ``check_trainer``: jobs that train). ``env`` (a town,
+    checked by ``TownConfig``) and ``adapter.kwargs`` (the adapter's own arguments) are open by design."""
+    top = {f.name for f in fields(Config)}
+    unknown = [key for key in cfg if key not in top]
+    for section, schema in _schemas().items():
+        if section == "trainer" and not check_trainer:
+            continue
+        declared = {f.name for f in fields(schema)} | (_trainer_arguments() if section == "trainer" else set())
+        unknown += [f"{section}.{key}" for key in cfg[section] if key not in declared]
+    if unknown:
+        raise ValueError(f"unknown config key(s): {', '.join(unknown)}. Check the spelling against conf/ and "
+                         "vint_adapt/config.py (trainer.* takes any lightning.pytorch.Trainer argument)")
+
+
+def _trainer_arguments() -> set[str]:
+    import inspect
+
+    import lightning.pytorch as pl
+
+    return set(inspect.signature(pl.Trainer.__init__).parameters) - {"self"}
+
+
+def check_writable(path: str | Path, key: str) -> None:
+    """Fail naming ``key`` unless a file can be created in ``path`` (made if missing)."""
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{key}={path} cannot be written: {exc.strerror or exc}") from None
+
+
 def validate(cfg: Any) -> None:
-    """Check the enumerated keys the schema types cannot express."""
+    """Check, before any work starts, what the schema types cannot express: choices, bounds, unknown keys,
+    and that the shared cache can be written."""
     from vint_adapt.evaluation.goals import GOAL_PACES
     from vint_adapt.sim.towns import CAMERAS
 
@@ -229,3 +332,7 @@ def validate(cfg: Any) -> None:
         check_choice(item, FREEZE_CHOICES, "task.freeze")
     if cfg.data.hours is not None and cfg.data.fraction is not None:
         raise ValueError("set at most one of data.hours and data.fraction")
+    check_bounds(cfg)
+    check_known_keys(cfg, check_trainer=cfg.task.kind == "train")
+    if cfg.task.kind in ("train", "collect"):
+        check_writable(cfg.paths.cache_dir, "paths.cache_dir")

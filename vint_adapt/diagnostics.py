@@ -20,7 +20,6 @@ For each model, over the split's samples with an action label (``action_mask``):
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -29,6 +28,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from vint_adapt.atomic import write_json
 TURNING_RAD = 0.2  # a label "turns" when its heading changes by more than this over the predicted horizon
 
 
@@ -117,7 +117,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{str(path):60s} " + " ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}"
                                              for k, v in figures.items()))
     if args.out:
-        Path(args.out).write_text(json.dumps(results, indent=2))
+        write_json(args.out, results)
     return 0
 
 

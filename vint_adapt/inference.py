@@ -245,7 +245,10 @@ def export_torchscript(
         if freeze:
             traced = torch.jit.freeze(traced)
     if path is not None:
-        torch.jit.save(traced, str(path))
+        from vint_adapt.atomic import atomic_write
+
+        with atomic_write(path) as handle:
+            torch.jit.save(traced, handle)
     return traced
 
 

@@ -34,6 +34,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
+from vint_adapt.atomic import atomic_write, save_figure
 from vint_adapt.evaluation.metrics import LANE_KEYS
 
 REPO = Path(__file__).resolve().parent.parent
@@ -313,8 +314,7 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     """Write ``rows`` with the :data:`COLUMNS` header (missing values as empty cells, paths inside the working
     directory relative to it); returns the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as handle:
+    with atomic_write(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(COLUMNS), extrasaction="ignore")
         writer.writeheader()
         for row in rows:
@@ -553,10 +553,7 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
         ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.2))  # below: never over the data
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 # ------------------------------------------------------------------------------------------- notebook

@@ -5,6 +5,8 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import logging
+import os
+import signal
 import sys
 import warnings
 
@@ -36,6 +38,45 @@ def keep_freed_memory() -> bool:
         return False
     _applied = bool(mallopt(_M_MMAP_MAX, 0)) and bool(mallopt(_M_TRIM_THRESHOLD, 1 << 30))
     return _applied
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def die_with_parent(parent_pid: int | None = None) -> bool:
+    """Make this (worker) process receive SIGKILL when its parent dies, however the parent dies (Linux only).
+
+    Called first thing in collection and data-loading workers, so a ``kill -9`` of the main job leaves no
+    orphan writing into its folders. ``parent_pid``: when the parent already died before the request took
+    effect, exit now. Returns whether the kernel took the request.
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        taken = libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        taken = False
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)
+    return taken
+
+
+class JobLogFile(logging.FileHandler):
+    """Hydra's job-log file handler, with a clear exit when the run folder cannot hold the log.
+
+    Hydra builds it (``hydra.job_logging.handlers.file.class`` in ``conf/config.yaml``) before any job code
+    runs; the stock handler's ``PermissionError`` would surface as "Unable to configure handler 'file'" with
+    the cause a dozen lines up.
+    """
+
+    def __init__(self, filename: str, *args: object, **kwargs: object) -> None:
+        try:
+            super().__init__(filename, *args, **kwargs)
+        except OSError as exc:
+            sys.stderr.write(f"error: cannot write the job log {filename}: {exc.strerror or exc}. The run folder "
+                             f"must be writable: choose another hydra.run.dir (or fix the folder's permissions)\n")
+            raise SystemExit(2) from None
 
 
 class _DropLightningTips(logging.Filter):

@@ -11,14 +11,17 @@ from typing import Any
 
 import lightning.pytorch as pl
 import torch
-from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
+from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint, Timer
 from lightning.pytorch.loggers import CSVLogger
+from lightning.pytorch.utilities import rank_zero_only
 from omegaconf import DictConfig, OmegaConf
 
+from vint_adapt.atomic import atomic_write, remove_temporaries, write_json, write_text
 from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task
+from vint_adapt.run_folder import LAST_CHECKPOINT, claim_run_dir
 from vint_adapt.training.build import (
     architecture,
     build_vint,
@@ -74,6 +77,7 @@ def pretrained_backbone(cfg: DictConfig) -> str:
         )
     log.info("no pretrained backbone configured: running the pretrain recipe now (%s); the result is cached in %s",
              command, out_dir)
+    pre_cfg.task.resume = "auto"  # an on-demand pretraining killed earlier continues from its last checkpoint
     result = run_training(pre_cfg, out_dir)
     return result["model_path"]
 
@@ -154,20 +158,24 @@ def frozen_obs_features(
     return torch.cat(tables), offsets
 
 
-def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint]:
-    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging, lr logging and best/last
-    checkpoints.
+def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint, Timer]:
+    """A Lightning Trainer from ``cfg.trainer`` with CSV (+ offline wandb) logging, lr logging, a training timer
+    that adds up across resumes, and best/last checkpoints, all written atomically (a failed write ends the fit).
 
-    "best" is by validation loss, or by the training loss when the data has no test split. ``last.ckpt`` is
-    rewritten at every validation (every epoch without one) by a callback of its own: Lightning's
-    ``save_last`` (2.6) rewrites it only when "best" improves, so a resume could lose every step since.
+    "best" is by validation loss, or by the training loss when the data has no test split, and holds the
+    weights only (a third of a full checkpoint; ``model.pt`` is what later steps use). ``last.ckpt`` holds
+    the whole training state and is rewritten at every validation (every epoch without one) by a callback
+    of its own: Lightning's ``save_last`` (2.6) rewrites it only when "best" improves, so a resume could
+    lose every step since.
     """
     from vint_adapt.runtime import configure_logging
+    from vint_adapt.training.checkpoint_io import AtomicCheckpointIO
 
     configure_logging()  # here, not at start-up: collection and evaluation jobs never import Lightning
     checkpoint = ModelCheckpoint(
         dirpath=run_dir / "checkpoints", filename="best-{epoch}-{step}",
         monitor="val_total_loss" if has_val else "train/total_loss", mode="min", save_top_k=1,
+        save_weights_only=True,
     )
     latest = ModelCheckpoint(dirpath=run_dir / "checkpoints", filename="last", monitor=None, save_top_k=1,
                              enable_version_counter=False)
@@ -182,9 +190,11 @@ def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[
     # null means "Lightning's default" for every key but check_val_every_n_epoch, where it is a setting
     trainer_kwargs = {k: v for k, v in OmegaConf.to_container(cfg.trainer, resolve=True).items()
                       if v is not None or k == "check_val_every_n_epoch"}
-    callbacks = [checkpoint, latest, LearningRateMonitor(logging_interval="step")]  # the lr of each group, every logged step
-    trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=callbacks, **trainer_kwargs)
-    return trainer, checkpoint
+    timer = Timer()  # no limit; its elapsed time is saved in last.ckpt and restored by a resume
+    callbacks = [checkpoint, latest, timer, LearningRateMonitor(logging_interval="step")]  # lr of each group
+    trainer = pl.Trainer(default_root_dir=str(run_dir), logger=loggers, callbacks=callbacks,
+                         plugins=[AtomicCheckpointIO()], **trainer_kwargs)
+    return trainer, checkpoint, timer
 
 
 KEPT_METRICS = "metrics_before_resume.csv"
@@ -230,24 +240,26 @@ def _write_metrics(path: Path, rows: list[dict[str, str]]) -> None:
     import csv
 
     keys = sorted({key for row in rows for key in row})
-    tmp = path.with_suffix(".tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_write(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=keys)
         writer.writeheader()
         writer.writerows(rows)
-    tmp.replace(path)
 
 
 def resume_path(cfg: DictConfig, run_dir: Path) -> str | None:
-    """The checkpoint to resume from: ``task.resume`` (a file, or ``auto`` = this run's last.ckpt)."""
+    """The checkpoint to resume from: ``task.resume`` (a file, or ``auto`` = this run's last.ckpt), checked to
+    be a whole, safely loadable Lightning checkpoint (else the error names it and a good one beside it)."""
+    from vint_adapt.training.checkpoint_io import check_resumable
+
     if not cfg.task.resume:
         return None
+    remove_temporaries(run_dir / "checkpoints")  # a checkpoint write the kill cut short
     if cfg.task.resume == "auto":
-        last = run_dir / "checkpoints" / "last.ckpt"
-        return str(last) if last.is_file() else None
+        last = run_dir / LAST_CHECKPOINT
+        return str(check_resumable(last)) if last.is_file() else None
     if not Path(cfg.task.resume).is_file():
         raise FileNotFoundError(f"task.resume: no checkpoint at {cfg.task.resume}")
-    return str(cfg.task.resume)
+    return str(check_resumable(cfg.task.resume))
 
 
 def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
@@ -256,8 +268,11 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
     keep_freed_memory()  # big activations reuse their pages instead of page-faulting every step
     run_dir = Path(run_dir)
+    if rank_zero_only.rank == 0:  # DDP's other ranks start this same job in the folder rank 0 claimed
+        claim_run_dir(run_dir, resume=cfg.task.resume, overwrite=cfg.task.overwrite)
+    resume = resume_path(cfg, run_dir)  # checked before any work: a damaged checkpoint fails in seconds
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "resolved_config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    write_text(run_dir / "resolved_config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     pl.seed_everything(cfg.seed, workers=True, verbose=False)
     task = get_task(cfg.task.goal)()
     trainable, model, spec, base = build_run_model(cfg)
@@ -285,14 +300,12 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
              f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
     if not val:
         log.warning("the datasets have no test split: validation is skipped, 'best' follows the training loss")
-    resume = resume_path(cfg, run_dir)
     if resume:
         keep_metrics_for_resume(run_dir)
-    trainer, checkpoint = make_trainer(cfg, run_dir, has_val=bool(val))
+    trainer, checkpoint, timer = make_trainer(cfg, run_dir, has_val=bool(val))
     for logger in trainer.loggers:
         logger.log_hyperparams({"trainable_params": n_trainable, "total_params": n_total,
                                 "train_hours": hours_of(train)})
-    started = time.time()
     try:
         trainer.fit(module, datamodule=datamodule, ckpt_path=resume)
         restore_kept_metrics(run_dir)
@@ -301,7 +314,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
             import wandb
 
             wandb.finish()
-    train_seconds = time.time() - started
+    train_seconds = timer.time_elapsed("train")  # every segment of a resumed run
     merged = model
     if cfg.lora.enabled:
         from vint_adapt.lora import merge_lora, save_lora
@@ -322,5 +335,5 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         "model_path": str(model_path), "best_checkpoint": checkpoint.best_model_path,
         "metrics": {k: float(v) for k, v in trainer.callback_metrics.items() if v.numel() == 1},
     }
-    (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    write_json(run_dir / "train_summary.json", summary)
     return summary

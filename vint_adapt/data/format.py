@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from vint_adapt.atomic import TMP_PREFIX, write_bytes, write_json
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.safe_pickle import load_data_pickle
 
@@ -33,7 +34,6 @@ META_FILE = "vint_adapt_meta.json"
 TRAJ_FILE = "traj_data.pkl"
 INFO_FILE = "vint_adapt_info.json"
 SPLIT_FILE = "traj_names.txt"
-TMP_PREFIX = ".tmp-"
 FORMAT_VERSION = 1
 DEFAULT_FPS = 4.0
 MIN_TRAJECTORY_FRAMES = 8
@@ -45,20 +45,9 @@ class DatasetError(ValueError):
 
 
 # ---------------------------------------------------------------------------------------------- writing
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
-    path = Path(path)
-    tmp = path.with_name(f"{TMP_PREFIX}{path.name}.{os.getpid()}")
-    with open(tmp, "wb") as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
-
-
 def write_json_atomic(path: Path, obj: Any) -> None:
-    """Atomically write ``obj`` as indented JSON."""
-    write_bytes_atomic(path, (json.dumps(obj, indent=1, sort_keys=False) + "\n").encode())
+    """Atomically write ``obj`` as indented JSON (a dataset's metadata)."""
+    write_json(path, obj, indent=1)
 
 
 def write_split(root: Path, split: str, names: list[str]) -> Path:
@@ -66,7 +55,7 @@ def write_split(root: Path, split: str, names: list[str]) -> Path:
     folder = Path(root) / split
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / SPLIT_FILE
-    write_bytes_atomic(path, "".join(f"{n}\n" for n in names).encode())
+    write_bytes(path, "".join(f"{n}\n" for n in names).encode())
     return path
 
 
@@ -112,18 +101,6 @@ class TrajectoryWriter:
     def abort(self) -> None:
         """Remove the temporary folder."""
         shutil.rmtree(self.tmp, ignore_errors=True)
-
-
-def remove_temporaries(root: Path) -> list[Path]:
-    """Delete leftover ``.tmp-*`` folders and files of an interrupted writer; returns what was removed."""
-    removed = []
-    for entry in sorted(Path(root).glob(f"{TMP_PREFIX}*")):
-        if entry.is_dir():
-            shutil.rmtree(entry, ignore_errors=True)
-        else:
-            entry.unlink(missing_ok=True)
-        removed.append(entry)
-    return removed
 
 
 # ---------------------------------------------------------------------------------------------- reading

@@ -184,9 +184,10 @@ def aggregate(results: Iterable[EpisodeResult]) -> dict[str, float]:
 
 def write_episodes_csv(path: str | Path, results: Iterable[EpisodeResult]) -> Path:
     """Write the per-episode rows as CSV (header = :meth:`EpisodeResult.fields`)."""
+    from vint_adapt.atomic import atomic_write
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as handle:
+    with atomic_write(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=EpisodeResult.fields())
         writer.writeheader()
         for result in results:

@@ -19,6 +19,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 from PIL import Image, ImageDraw
 
+from vint_adapt.atomic import save_figure, save_image
 from vint_adapt.geometry import world_to_sim
 
 MAP_PIXELS = 800
@@ -82,10 +83,7 @@ def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], pa
     for i, line in enumerate(lines):
         legend.text((image.width + 8, 6 + 12 * i), line, fill=(0, 0, 0))
     image = sheet
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    image.save(path)
-    return path
+    return save_image(image, path)
 
 
 def _annotated(obs: np.ndarray, waypoints: np.ndarray | None, project: Callable[[np.ndarray], np.ndarray],
@@ -122,12 +120,9 @@ def frame_strip(frames: Sequence[tuple[np.ndarray, np.ndarray | None]], project:
     for k, image in enumerate(images):
         r, c = divmod(k, cols)
         sheet.paste(image, (pad + c * (w + pad), pad + r * (h + pad)))
-    png_path = Path(png_path)
-    png_path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(png_path)
+    png_path = save_image(sheet, png_path)
     if gif_path is not None:
-        gif_path = Path(gif_path)
-        images[0].save(gif_path, save_all=True, append_images=images[1:], duration=250, loop=0)
+        gif_path = save_image(images[0], gif_path, save_all=True, append_images=images[1:], duration=250, loop=0)
     return png_path, gif_path
 
 
@@ -179,9 +174,7 @@ def lateral_offset_picture(runs: Mapping[str, str | Path], episode: int, path: s
     ax.set_xlabel("route progress [m]")
     ax.set_ylabel("lateral offset [m] (+ left)")
     ax.set_title(f"episode {episode}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
+    path = save_figure(fig, path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path
 

@@ -68,6 +68,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from vint_adapt.atomic import atomic_write, write_json
 from vint_adapt.evaluation.controller import ControllerConfig, WaypointController
 from vint_adapt.evaluation.goals import GOAL_HORIZON_S, GoalProvider
 from vint_adapt.evaluation.metrics import (LANE_KEYS, EpisodeResult, EvalMetrics, LaneSamples, lane_statistics,
@@ -447,7 +448,7 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
                 files["frames_png"], files["frames_gif"] = str(png), str(gif)
         files["summary_json"] = str(out / "summary.json")
         summary["files"] = files
-        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+        write_json(out / "summary.json", summary)
     return summary
 
 
@@ -463,8 +464,9 @@ def pooled_lane_statistics(traces: list[EpisodeTrace]) -> dict[str, float]:
 def write_lane_samples(path: Path, traces: list[EpisodeTrace]) -> Path:
     """Save the per-simulation-step lane state of every episode: ``<field>_<episode>`` arrays in one ``.npz``."""
     arrays = {f"{key}_{i}": value for i, trace in enumerate(traces) for key, value in trace.lane.items()}
-    np.savez_compressed(path, **arrays)
-    return path
+    with atomic_write(path) as handle:
+        np.savez_compressed(handle, **arrays)
+    return Path(path)
 
 
 def read_lane_samples(path: str | Path) -> list[dict[str, np.ndarray]]:

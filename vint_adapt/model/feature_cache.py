@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -149,18 +148,10 @@ class FrameFeatureCache:
         return features.to(self.dtype).float()
 
     def _atomic_save(self, path: Path, entry: dict[str, Any]) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                torch.save(entry, fh)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        from vint_adapt.atomic import atomic_write
+
+        with atomic_write(path) as fh:
+            torch.save(entry, fh)
 
 
 # ------------------------------------------------------------------------------------------ cached forward

@@ -20,8 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from vint_adapt.atomic import exclusive_writer, remove_temporaries
 from vint_adapt.data.format import (FORMAT_VERSION, INFO_FILE, META_FILE, MIN_TRAJECTORY_FRAMES, DatasetError,
-                                    TrajectoryWriter, read_meta, remove_temporaries, write_json_atomic, write_split)
+                                    TrajectoryWriter, read_meta, write_json_atomic, write_split)
+from vint_adapt.runtime import die_with_parent
 from vint_adapt.sim.towns import TownConfig, resolve_town_config
 
 COLLECTOR_VERSION = 3  # 3: stronger, more frequent lane-recovery perturbations
@@ -155,11 +157,13 @@ def _job(args: tuple) -> dict:
 
 def collect_dataset(town: TownConfig | str | dict, out_dir: str | Path, hours: float, seed: int,
                     progress: bool = True, test_fraction: float = 0.1, *, trajectory_frames: int = 240,
-                    workers: int | None = None, image_size: tuple[int, int] = (64, 85)) -> Path:
+                    workers: int | None = None, image_size: tuple[int, int] = (64, 85),
+                    lock_timeout: float | None = None) -> Path:
     """Collect ``hours`` of 4 Hz autopilot driving in ``town`` into ``out_dir``; returns the dataset root.
 
     Deterministic for ``seed`` (also across processes and worker counts). Re-running the same call resumes an
-    interrupted collection; a folder holding a different collection (or anything else) is refused.
+    interrupted collection; a folder holding a different collection (or anything else) is refused. Another
+    process writing the same folder is waited for (``lock_timeout`` seconds at most; None: as long as it takes).
     """
     from tqdm import tqdm
 
@@ -173,38 +177,41 @@ def collect_dataset(town: TownConfig | str | dict, out_dir: str | Path, hours: f
                   "test_fraction": float(test_fraction), "fps": FPS, "sim_hz": SIM_HZ,
                   "image_size": [int(image_size[0]), int(image_size[1])], "town": config.to_dict()}
     fingerprint = _fingerprint(collection)
-    meta = _claim(root, fingerprint, collection)
-    if meta.get("status") == "complete":
+    # one writer per dataset folder: a concurrent run of the same collection waits, and a rerun after a kill
+    # never races a leftover writer
+    with exclusive_writer(root, timeout=lock_timeout):
+        meta = _claim(root, fingerprint, collection)
+        if meta.get("status") == "complete":
+            return root
+        remove_temporaries(root)
+        infos: dict[str, dict] = {}
+        bar = tqdm(total=total, unit="frame", desc=f"collect {config.name}", disable=not progress)
+        workers = workers if workers is not None else min(2, os.cpu_count() or 1)
+        try:
+            # trajectories that end early (collision, stuck) are topped up with extra ones, continuing the index
+            # sequence; every round depends only on earlier (deterministic) results, so resuming replays it exactly
+            for round_ in range(MAX_ROUNDS):
+                _run_round(config, seed, root, names, lengths, infos, image_size, workers, bar)
+                deficit = total - sum(infos[n]["length"] for n in names if not infos[n].get("dropped"))
+                if deficit < MIN_TRAJECTORY_FRAMES or round_ == MAX_ROUNDS - 1:
+                    break
+                extra = plan_lengths(deficit, trajectory_frames)
+                start = len(names)
+                names += [f"{config.name}_s{seed}_{i:05d}" for i in range(start, start + len(extra))]
+                lengths += extra
+                bar.total += sum(extra)
+        finally:
+            bar.close()
+        kept = [n for n in names if not infos[n].get("dropped")]
+        train, test = split_names(names, seed, test_fraction)
+        train, test = [n for n in train if n in kept], [n for n in test if n in kept]
+        write_split(root, "train", train)
+        write_split(root, "test", test)
+        meta.update({"status": "complete", "total_frames": int(sum(infos[n]["length"] for n in kept)),
+                     "dropped": [n for n in names if n not in kept], "splits": {"train": train, "test": test},
+                     "trajectories": {n: infos[n] for n in kept}})
+        write_json_atomic(root / META_FILE, meta)
         return root
-    remove_temporaries(root)
-    infos: dict[str, dict] = {}
-    bar = tqdm(total=total, unit="frame", desc=f"collect {config.name}", disable=not progress)
-    workers = workers if workers is not None else min(2, os.cpu_count() or 1)
-    try:
-        # trajectories that end early (collision, stuck) are topped up with extra ones, continuing the index
-        # sequence; every round depends only on earlier (deterministic) results, so resuming replays it exactly
-        for round_ in range(MAX_ROUNDS):
-            _run_round(config, seed, root, names, lengths, infos, image_size, workers, bar)
-            deficit = total - sum(infos[n]["length"] for n in names if not infos[n].get("dropped"))
-            if deficit < MIN_TRAJECTORY_FRAMES or round_ == MAX_ROUNDS - 1:
-                break
-            extra = plan_lengths(deficit, trajectory_frames)
-            start = len(names)
-            names += [f"{config.name}_s{seed}_{i:05d}" for i in range(start, start + len(extra))]
-            lengths += extra
-            bar.total += sum(extra)
-    finally:
-        bar.close()
-    kept = [n for n in names if not infos[n].get("dropped")]
-    train, test = split_names(names, seed, test_fraction)
-    train, test = [n for n in train if n in kept], [n for n in test if n in kept]
-    write_split(root, "train", train)
-    write_split(root, "test", test)
-    meta.update({"status": "complete", "total_frames": int(sum(infos[n]["length"] for n in kept)),
-                 "dropped": [n for n in names if n not in kept], "splits": {"train": train, "test": test},
-                 "trajectories": {n: infos[n] for n in kept}})
-    write_json_atomic(root / META_FILE, meta)
-    return root
 
 
 def _run_round(config: TownConfig, seed: int, root: Path, names: list[str], lengths: list[int], infos: dict,
@@ -226,7 +233,8 @@ def _run_round(config: TownConfig, seed: int, root: Path, names: list[str], leng
     else:
         # fork: no re-import of an unguarded __main__, no start-up cost; workers use numpy / PIL only
         method = "fork" if "fork" in get_all_start_methods() else "spawn"
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context(method))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context(method),
+                                   initializer=die_with_parent, initargs=(os.getpid(),))
         results = pool.map(_job, jobs)
     try:
         for result in results:

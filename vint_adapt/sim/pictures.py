@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw
 
+from vint_adapt.atomic import save_image
 from vint_adapt.sim.towns import CONF_DIR, Town, load_town_config, resolve_town_config
 
 MAP_PIXELS = 900  # longest side of a map picture
@@ -43,7 +44,7 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
     out.mkdir(parents=True, exist_ok=True)
     suffix = f"_{camera}" if camera and camera != config.camera else ""
     map_path, strip_path = out / f"town_{name}.png", out / f"frames_{name}{suffix}.png"
-    image.save(map_path)
+    save_image(image, map_path)
     h, w = shots[0].shape[:2]
     cols, pad, zoom = 8, 4, 2
     rows = int(np.ceil(len(shots) / cols))
@@ -51,8 +52,8 @@ def town_pictures(name: str, out: Path, frames: int = 16, every: int = 3, seed: 
     for k, shot in enumerate(shots):
         r, c = divmod(k, cols)
         strip[pad + r * (h + pad):pad + r * (h + pad) + h, pad + c * (w + pad):pad + c * (w + pad) + w] = shot
-    Image.fromarray(strip).resize((strip.shape[1] * zoom, strip.shape[0] * zoom), Image.Resampling.NEAREST) \
-        .save(strip_path)
+    save_image(Image.fromarray(strip).resize((strip.shape[1] * zoom, strip.shape[0] * zoom), Image.Resampling.NEAREST),
+               strip_path)
     return [map_path, strip_path]
 
 
@@ -87,7 +88,7 @@ def gallery(names: list[str], out: Path, per_town: int = 3, zoom: int = 2) -> Pa
             sheet[pad + r * (h + pad):pad + r * (h + pad) + h, pad + c * (w + pad):pad + c * (w + pad) + w] = shot
     out.mkdir(parents=True, exist_ok=True)
     path = out / "gallery.png"
-    Image.fromarray(sheet).resize((sheet.shape[1] * zoom, sheet.shape[0] * zoom), Image.Resampling.NEAREST).save(path)
+    save_image(Image.fromarray(sheet).resize((sheet.shape[1] * zoom, sheet.shape[0] * zoom), Image.Resampling.NEAREST), path)
     return path
 
 

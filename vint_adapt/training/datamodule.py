@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from functools import partial
 from typing import Any, Iterator, Sequence
 
 import lightning.pytorch as pl
@@ -82,6 +84,16 @@ def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
     return {key: torch.stack([torch.as_tensor(item[key]) for item in items]) for key in items[0]}
 
 
+def _init_worker(parent_pid: int, worker_id: int) -> None:
+    """A data-loading worker: dies with the training process (no orphan after a kill), then Lightning's seeding."""
+    from lightning.fabric.utilities.seed import pl_worker_init_function
+
+    from vint_adapt.runtime import die_with_parent
+
+    die_with_parent(parent_pid)
+    pl_worker_init_function(worker_id)
+
+
 class ViNTDataModule(pl.LightningDataModule):
     """Train / val :class:`ViNTDataset` pair sharing one task spec and sampling settings."""
 
@@ -116,6 +128,7 @@ class ViNTDataModule(pl.LightningDataModule):
             num_workers=self.num_workers,
             collate_fn=collate,
             persistent_workers=self.num_workers > 0,
+            worker_init_fn=partial(_init_worker, os.getpid()) if self.num_workers > 0 else None,
             pin_memory=torch.cuda.is_available(),
             drop_last=False,
         )
