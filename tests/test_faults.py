@@ -279,10 +279,10 @@ def test_a_second_writer_of_a_dataset_waits_and_a_dead_holder_frees_it(tmp_path:
         pass
 
 
-def test_killed_training_leaves_no_data_worker_behind(workspace: Path, tmp_path: Path) -> None:
+def test_killed_training_leaves_no_data_worker_behind_and_resumes(workspace: Path, tmp_path: Path) -> None:
     run_dir = tmp_path / "killed_training"
     tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
-    command = [sys.executable, "-m", "vint_adapt", *tiny, "task=scratch", "data.num_workers=1", "trainer.max_epochs=50",
+    command = [sys.executable, "-m", "vint_adapt", *tiny, "task=scratch", "data.num_workers=1", "trainer.max_epochs=6",
                "trainer.limit_train_batches=3", f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}"]
     proc = subprocess.Popen(command, cwd=workspace, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, env={**os.environ, "PYTHONWARNINGS": "ignore"})
@@ -295,3 +295,6 @@ def test_killed_training_leaves_no_data_worker_behind(workspace: Path, tmp_path:
     proc.wait()
     time.sleep(1.0)
     assert _survivors(proc.pid) == [], "a data-loading worker outlived its killed parent"
+    # killed before or after its first checkpoint, the same command with task.resume=auto finishes the run
+    subprocess.run([*command, "task.resume=auto"], cwd=workspace, check=True, capture_output=True, timeout=300)
+    assert json.loads((run_dir / "train_summary.json").read_text())["global_steps"] == 18
