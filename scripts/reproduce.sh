@@ -1,15 +1,12 @@
 #!/usr/bin/env bash
-# The reproduction study at the scale a 2-core CPU carries in about two hours (results/README.md has the
-# figures, hardware and wall times). Every training job evaluates itself in closed loop in the held-out
-# `test` town (eval.env=test, 10 episodes from the fixed seeds 1000..1009).
-#   1. pretrain a ViNT from scratch on the three source towns (0.2 h each, 6 epochs, ~2,050 steps);
-#   2. adapt / fine-tune it on target-town data (0.02 h and 0.06 h requested; whole 60 s trajectories out of a
-#      0.1 h pool, so 0.031 h and 0.060 h used), and train the same architecture from scratch on the same data.
-#      Every method gets the same optimisation budget: 800 AdamW steps of batch 16;
-#   3. a short-budget contrast: 8 epochs (145 steps) of whole-model fine-tuning;
-#   4. collect everything into results/table.csv and run the analysis notebook.
-# The session ran step 2 as two parallel streams of one thread each; the jobs are the same.
-# Larger studies: raise data.pool_hours, the data.hours lists and trainer.max_steps; add seed=0,1,2.
+# The reproduction study at CPU scale, block by block (results/README.md has the figures, hardware and times).
+# From session 6 on every block is an experiment config: `python -m vint_adapt -m +experiment=<name>` runs
+# it, and tests/test_experiments.py composes every job of every experiment. Sessions 2-5 (below, first) are
+# kept as the commands that made their rows; they ran earlier collectors and defaults (goals at cruise pace),
+# so re-running them today gives today's numbers, not the committed ones.
+#   2-5. pretrain a ViNT on the three hand-made source towns (0.2 h each, 6 epochs, ~2,050 steps); adapt it on
+#        target data (0.02 / 0.06 h requested, whole 60 s trajectories of a 0.1 h pool), scratch on the same
+#        data, 800 AdamW steps of batch 16 each; 50-episode evaluations in the test town.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 PY="$VINT_ADAPT_PY"
@@ -25,8 +22,10 @@ B="$STUDY/pretrain/model.pt"
 "$PY" -m vint_adapt -m task=gps_adapt data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/gps_adapt"
 "$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/scratch_gps"
 # seeds 1 and 2 of the positions comparison at 0.02 h
-"$PY" -m vint_adapt -m task=scratch task.goal=position adapter.name=gps seed=1,2 data.hours=0.02 $COMMON hydra.sweep.dir="$STUDY/seeds_scratch_gps"
-"$PY" -m vint_adapt -m task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 seed=1,2 data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/seeds_gps_frozen"
+for seed in 1 2; do
+    "$PY" -m vint_adapt task=scratch task.goal=position adapter.name=gps seed=$seed data.hours=0.02 $COMMON hydra.run.dir="$STUDY/seeds/scratch_gps_s$seed"
+    "$PY" -m vint_adapt task=gps_adapt 'task.freeze=[backbone]' optim.lr=1e-3 seed=$seed data.hours=0.02 $COMMON backbone.checkpoint="$B" hydra.run.dir="$STUDY/seeds/gps_frozen_s$seed"
+done
 # routing commands: the command adapter on the frozen backbone
 "$PY" -m vint_adapt -m task=command_adapt 'task.freeze=[backbone]' optim.lr=1e-3 data.hours=0.02,0.06 $COMMON backbone.checkpoint="$B" hydra.sweep.dir="$STUDY/command_frozen"
 # images: frozen visual encoders (ViNT-FE) against scratch
@@ -127,43 +126,10 @@ done
 "$PY" -m vint_adapt $SCRATCH_GPS data.hours=0.02 seed=3 $COMMON50 hydra.run.dir="$S5/scratch_gps_s3"
 "$PY" -m vint_adapt.results "$STUDY" outputs/study2_short "$S3" "$S4" "$S5" --out results/table.csv --plot --notebook
 
-# ---- session 6 (issue 16): where the lane is lost; settings chosen on the `val` town, `test` evaluated once.
-# Scratch GPS on 4 target trajectories (0.06 h), 800 steps, 3 seeds; the forward-camera variant and the
-# junction-recovery data variant on seed 0; every choice (goal pace, controller look-ahead, goal horizon,
-# speed from waypoints, camera) on val with 20 episodes; the final models on test with 50.
-S6="${STUDY6_DIR:-outputs/s6}"
-TRAIN6="task=scratch task.goal=position adapter.name=gps data.hours=0.06 env=target data.pool_hours=0.1 trainer.max_epochs=1000 trainer.max_steps=800 trainer.check_val_every_n_epoch=10 logger.wandb=false trainer.enable_progress_bar=false task.evaluate_after=false"
-for seed in 0 1 2; do
-    "$PY" -m vint_adapt $TRAIN6 seed=$seed hydra.run.dir="$S6/scratch_gps_4traj_s$seed"
+# ---- session 6 (issue 16): where the lane is lost; every setting chosen on the `val` town, `test` evaluated
+# once. Each block is an experiment config (conf/experiment/s6_*.yaml) whose sweep names its job folders.
+for experiment in s6_scratch_gps s6_scratch_forward s6_scratch_routing_image \
+                  s6_val_references s6_val_models s6_val_cruise_goals s6_val_settings s6_test s6_test_references; do
+    "$PY" -m vint_adapt -m +experiment=$experiment
 done
-"$PY" -m vint_adapt $TRAIN6 seed=0 data.camera=forward hydra.run.dir="$S6/scratch_gps_4traj_fwd_s0"
-"$PY" -m vint_adapt task=evaluate policy=oracle env=val eval.episodes=20 logger.wandb=false hydra.run.dir="$S6/eval_val/oracle"
-"$PY" -m vint_adapt task=evaluate policy=autopilot env=val eval.episodes=20 logger.wandb=false hydra.run.dir="$S6/eval_val/autopilot"
-V6="env=val eval.episodes=20 logger.wandb=false"
-"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.goal_pace=cruise hydra.run.dir="$S6/eval_val/scratch_topdown_cruise"
-"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 hydra.run.dir="$S6/eval_val/scratch_topdown_route"
-# the settings probed on val (kept out of the committed table: each is the seed-0 model under another setting)
-P6="${S6}_probes"
-"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.speed_from_waypoints=true hydra.run.dir="$P6/eval_val/scratch_topdown_route_wpspeed"
-for o in eval.lookahead_min=2.0 eval.lookahead_min=4.0 eval.goal_horizon_s=1.25 eval.goal_horizon_s=1.75; do
-    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s0" $V6 eval.pictures=false $o hydra.run.dir="$P6/eval_val/probe_${o//[=.]/_}"
-done
-"$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_fwd_s0" $V6 hydra.run.dir="$S6/eval_val/scratch_forward_route"
-for seed in 1 2; do
-    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/scratch_gps_4traj_s$seed" $V6 hydra.run.dir="$S6/eval_val/scratch_topdown_route_s$seed"
-done
-# routing commands and image goals from scratch (seed 0), same data and budget
-TRAIN6_ANY="${TRAIN6/task.goal=position adapter.name=gps /}"
-"$PY" -m vint_adapt $TRAIN6_ANY task.goal=routing adapter.name=command seed=0 hydra.run.dir="$S6/scratch_routing_4traj_s0"
-"$PY" -m vint_adapt $TRAIN6_ANY seed=0 hydra.run.dir="$S6/scratch_image_4traj_s0"
-for job in scratch_routing_4traj_s0 scratch_image_4traj_s0; do
-    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/$job" $V6 hydra.run.dir="$S6/eval_val/$job"
-done
-# the final models, once each, in the held-out test town
-for job in scratch_gps_4traj_s0 scratch_gps_4traj_s1 scratch_gps_4traj_s2 scratch_routing_4traj_s0 scratch_image_4traj_s0; do
-    "$PY" -m vint_adapt task=evaluate checkpoint="$S6/$job" env=test eval.episodes=50 logger.wandb=false hydra.run.dir="$S6/eval_test/$job"
-done
-for policy in oracle autopilot straight; do
-    "$PY" -m vint_adapt task=evaluate policy=$policy env=test eval.episodes=50 logger.wandb=false hydra.run.dir="$S6/eval_test/$policy"
-done
-"$PY" -m vint_adapt.results "$S6" --out results/table_session6.csv
+"$PY" -m vint_adapt.results outputs/s6 --out results/table_session6.csv

@@ -207,8 +207,13 @@ class Config:
 
 
 def register_configs() -> None:
-    """Register the schema with Hydra (idempotent)."""
+    """Register the schema with Hydra, and the ``basename`` resolver experiments name their job folders with
+    (``subdir: ${basename:${checkpoint}}``). Idempotent."""
+    from omegaconf import OmegaConf
+
     ConfigStore.instance().store(name="vint_adapt_schema", node=Config)
+    if not OmegaConf.has_resolver("basename"):
+        OmegaConf.register_new_resolver("basename", lambda path: Path(str(path)).name)
 
 
 def check_choice(value: str, choices: tuple[str, ...], key: str) -> None:
