@@ -53,3 +53,19 @@ def test_an_experiment_runs_as_a_multirun(workspace: Path, tmp_path: Path) -> No
     for policy in ("oracle", "autopilot"):
         summary = json.loads((sweep / policy / "summary.json").read_text())
         assert summary["evaluation"]["town"] == "val" and summary["evaluation"]["episodes"] == 1
+
+
+TRAINING_RECIPES = sorted(p.stem for p in (REPO / "conf" / "task").glob("*.yaml")
+                          if "kind: train" in p.read_text() or "defaults:" in p.read_text())
+
+
+@pytest.mark.parametrize("recipe", TRAINING_RECIPES)
+def test_every_training_recipe_declares_what_its_runs_are(recipe: str) -> None:
+    """Tables name a run by its recipe's declared family and label; with LoRA added, the LoRA family."""
+    from tests.conftest import compose_config
+
+    cfg = compose_config(f"task={recipe}", "paths.cache_dir=unused")
+    assert cfg.task.kind == "train" and cfg.task.family and cfg.task.label, recipe
+    assert "${" not in OmegaConf.to_container(cfg.task, resolve=True)["label"]
+    lora = compose_config(f"task={recipe}", "finetune=lora", "paths.cache_dir=unused")
+    assert lora.task.family == "ViNT + LoRA" and lora.lora.enabled

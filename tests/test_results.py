@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -76,7 +77,17 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, 
         assert row["train_seconds"] > 0
     labels = {r["task"]: (r["method"], r["family"], r["goal"], r["adapter"], r["init"]) for r in rows}
     assert labels["gps_adapt"] == ("ViNT (pretrained) + GPS adapter", "ViNT", "position", "gps", "pretrained")
-    assert labels["scratch"] == ("Scratch (images)", "Scratch", "image", "image", "scratch")
+    assert labels["scratch"] == ("Scratch (image goals)", "Scratch", "image", "image", "scratch")
+    # each label is what the run's recipe declared, in the run's own record; a run without one (made before
+    # records existed) is read the old way, with the same family
+    for row in rows:
+        record = json.loads((Path(row["job_dir"]) / "record.json").read_text())
+        assert record["config.task.label"] == row["method"] and record["config.task.family"] == row["family"]
+        assert record["eval.success"] == pytest.approx(row["success"]) and record["run.kind"] == "train"
+    legacy = tmp_path / "legacy_job"
+    shutil.copytree(Path(rows[0]["job_dir"]), legacy, ignore=shutil.ignore_patterns("record.json", "checkpoints"))
+    (legacy_row,) = collect_rows([legacy])
+    assert legacy_row["family"] == rows[0]["family"] and legacy_row["success"] == pytest.approx(rows[0]["success"])
     assert {r["task"]: r["lr"] for r in rows} == {"gps_adapt": 1e-4, "scratch": 5e-4}  # the recipes' lrs
     assert all(r["adapter_lr"] is None and r["colour_jitter"] == 0.0 for r in rows)
     backbones = {r["task"]: r["backbone"] for r in rows}  # which pretrained checkpoint a row adapted
@@ -127,7 +138,7 @@ def test_notebook_renders_the_paper_table_and_the_plot(sweep: Path, tmp_path: Pa
             images += "image/png" in output.get("data", {})
     text = "\n".join(texts)
     assert "| Scratch |" in text and "| ViNT |" in text and all(c in text for c in PAPER_COLUMNS)
-    assert "ViNT (pretrained) + GPS adapter" in text and "Scratch (images)" in text  # the per-job listing
+    assert "ViNT (pretrained) + GPS adapter" in text and "Scratch (image goals)" in text  # the per-job listing
     assert str(plot) in text and images >= 1
 
 
@@ -143,7 +154,7 @@ def test_notebook_renders_the_paper_table_and_the_plot(sweep: Path, tmp_path: Pa
     ("scratch", [], False, "position", "gps", "Scratch", "Scratch (GPS)"),
     ("scratch", [], False, "routing", "command", "Scratch", "Scratch (routing)"),
 ])
-def test_method_labels(init, freeze, lora, goal, adapter, family, method) -> None:
+def test_legacy_method_labels(init, freeze, lora, goal, adapter, family, method) -> None:
     assert method_family(init, freeze, lora) == family
     assert method_label(family, goal, adapter) == method
 

@@ -38,6 +38,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         claim_run_dir(out, overwrite=cfg.task.overwrite)  # (a training run claims its folder in run_training)
         summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
     write_json(out / "summary.json", summary)
+    if cfg.task.kind in ("train", "evaluate"):
+        from vint_adapt.records import write_record
+
+        write_record(out, OmegaConf.to_container(cfg, resolve=True), summary)  # the results tables read this
     return summary
 
 

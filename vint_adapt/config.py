@@ -108,6 +108,10 @@ class TaskConfig:
     """A run recipe: what kind of job, which goal modality, what is initialised and frozen."""
 
     name: str = "gps_adapt"
+    # what the run is, declared by its recipe: the paper-table row (family) and a readable method name (label);
+    # results tables read them from each run's record.json, never guess them from the other settings
+    family: Optional[str] = None
+    label: Optional[str] = None
     kind: str = "train"
     goal: str = "position"  # task-spec registry name: image | position | routing | your own
     init: str = "pretrained"

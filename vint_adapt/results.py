@@ -36,6 +36,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 from vint_adapt.atomic import atomic_write, save_figure
 from vint_adapt.evaluation.metrics import LANE_KEYS
+from vint_adapt.records import portable_path, read_record
 
 REPO = Path(__file__).resolve().parent.parent
 NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
@@ -161,9 +162,70 @@ def method_label(family: str, goal: str | None, adapter: str | None) -> str:
 
 
 # ------------------------------------------------------------------------------------------------- rows
+REFERENCE_POLICIES = {"oracle": "Oracle", "straight": "Straight", "autopilot": "Autopilot"}
+
+
+def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
+    """The table row of a run that wrote a ``record.json``: its method as its recipe declared it.
+
+    An evaluation of a trained model takes the model's training record (``model.*``) for what was trained and
+    its own ``eval.*`` figures; a reference policy is named after the policy.
+    """
+    kind = record.get("run.kind")
+    trained = record if kind == "train" else {key[len("model."):]: value for key, value in record.items()
+                                               if key.startswith("model.")}
+
+    def setting(key: str) -> Any:
+        return trained.get(f"config.{key}")
+
+    if trained:
+        family, method = setting("task.family"), setting("task.label")
+        towns = setting("data.towns") or []
+        own_model = job / "model.pt" if kind == "train" else None
+        model = str(own_model.resolve()) if own_model is not None and own_model.is_file() else (
+            record.get("eval.checkpoint") or trained.get("train.model_path"))
+        training = {
+            "task": setting("task.name"), "goal": setting("task.goal"), "adapter": trained.get("train.adapter"),
+            # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
+            "init": setting("task.init"), "backbone": trained.get("train.backbone") or (
+                model if family == "Pretraining" else None),
+            "freeze": "+".join(setting("task.freeze") or []), "lora": bool(setting("lora.enabled")),
+            "lr": setting("optim.lr"), "adapter_lr": setting("optim.adapter_lr"),
+            "adapter_only_steps": setting("optim.adapter_only_steps"), "colour_jitter": setting("data.colour_jitter"),
+            "train_env": "+".join(map(str, towns)) if towns else setting("env.name"),
+            "data_hours": setting("data.hours"), "data_fraction": setting("data.fraction"),
+            "pool_hours": setting("data.pool_hours"), "train_hours": trained.get("train.train_hours"),
+            "train_trajectories": trained.get("train.train_trajectories"), "seed": setting("seed"),
+            "val_total_loss": trained.get("train.metrics.val_total_loss"),
+            **{key: trained.get(f"train.{key}") for key in
+               ("train_seconds", "global_steps", "trainable_params", "total_params")},
+        }
+    else:  # a reference policy, or a model whose training left no record
+        policy = record.get("config.policy")
+        family = method = REFERENCE_POLICIES.get(policy) or f"Checkpoint ({record.get('eval.task')})"
+        model = record.get("eval.checkpoint")
+        training = {"task": record.get("eval.task"), "goal": record.get("eval.goal"), "freeze": "", "lora": False}
+    evaluated = record.get("eval.town") is not None
+    # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
+    row = {"job_dir": str(job), "model": model, "method": method, "family": family,
+           "kind": "train" if trained else kind, **training,
+           "eval_town": record.get("eval.town"), "episodes": record.get("eval.episodes"),
+           "camera": record.get("eval.camera") if evaluated else None,
+           "goal_pace": record.get("config.eval.goal_pace") if evaluated else None,
+           **{key: record.get(f"eval.{key}") for key in EVAL_METRICS}}
+    return {key: row.get(key) for key in COLUMNS}
+
+
 def job_row(job: Path) -> dict[str, Any] | None:
-    """The table row of one job folder; None (with a warning) when it has no usable ``summary.json``."""
+    """The table row of one job folder; None (with a warning) when it has no usable ``summary.json``.
+
+    A run with a ``record.json`` gives :func:`record_row`. Runs made before records existed (sessions 2-7)
+    have none; their method is reconstructed from their settings by the rules of :func:`method_family`.
+    """
     job = Path(job)
+    record = read_record(job)
+    if record is not None:
+        return record_row(job, record)
     path = job / "summary.json"
     if not path.is_file():
         warnings.warn(f"skipping {job}: no summary.json (the job crashed, was killed or is still running)",
@@ -300,14 +362,6 @@ def _cell(value: Any) -> str:
 
 
 PATH_COLUMNS = ("job_dir", "model", "backbone")
-
-
-def portable_path(value: Any) -> Any:
-    """An absolute path inside the working directory as a relative one, so a written table names no machine."""
-    if not value or not os.path.isabs(str(value)):
-        return value
-    relative = os.path.relpath(str(value))
-    return value if relative.startswith("..") else relative
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:

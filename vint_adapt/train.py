@@ -333,6 +333,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         "seed": cfg.seed, "trainable_params": n_trainable, "total_params": n_total,
         "train_seconds": train_seconds, "global_steps": trainer.global_step, "datasets": roots,
         "model_path": str(model_path), "best_checkpoint": checkpoint.best_model_path,
+        # the weights this run started from: the backbone it adapted, or for a run from scratch none
+        "backbone": str(base) if base else None,
         "metrics": {k: float(v) for k, v in trainer.callback_metrics.items() if v.numel() == 1},
     }
     write_json(run_dir / "train_summary.json", summary)

@@ -1,8 +1,10 @@
 # @package _global_
 # Routing-command adaptation (paper): a learned latent per command (left / right / straight) into the MLP,
-# whole model trained with cosine + warmup to 1e-4. Adapter only on a frozen backbone: task.freeze=[backbone].
+# whole model trained with cosine + warmup to 1e-4. The adapter alone on the frozen backbone: task=command_frozen.
 task:
   name: command_adapt
+  family: ViNT
+  label: ViNT (pretrained) + routing adapter
   kind: train
   goal: routing
   init: pretrained

@@ -2,6 +2,8 @@
 # ViNT-FE: the pretrained visual encoders frozen, the Transformer and heads fine-tuned on image goals.
 task:
   name: frozen_encoder
+  family: ViNT-FE
+  label: ViNT-FE
   kind: train
   goal: image
   init: pretrained

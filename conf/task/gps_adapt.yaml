@@ -1,10 +1,11 @@
 # @package _global_
 # GPS-goal adaptation (paper): replace the goal encoder with the latent+MLP GPS adapter and train the whole
-# model with cosine + warmup to 1e-4. Adapter only on a frozen backbone: task.freeze=[backbone] optim.lr=3e-3
-# (the study's best GPS recipe; at 1e-3 and 800 steps the adapter was still under-trained). Adapter first, then
-# the whole model: optim.adapter_only_steps=<N>.
+# model with cosine + warmup to 1e-4. The adapter alone on the frozen backbone: task=gps_frozen. Adapter first,
+# then the whole model: optim.adapter_only_steps=<N> (set task.family / task.label to name such a variant).
 task:
   name: gps_adapt
+  family: ViNT  # the paper-table row this recipe's runs belong to
+  label: ViNT (pretrained) + GPS adapter
   kind: train
   goal: position
   init: pretrained

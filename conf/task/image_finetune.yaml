@@ -3,6 +3,8 @@
 # (AdamW, constant lr 1e-4, no warmup, no prior data).
 task:
   name: image_finetune
+  family: ViNT
+  label: ViNT (pretrained)
   kind: train
   goal: image
   init: pretrained

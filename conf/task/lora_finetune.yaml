@@ -3,6 +3,8 @@
 # image goals. Only the adapter is saved (lora_adapter/), plus a merged model.pt.
 task:
   name: lora_finetune
+  family: ViNT + LoRA
+  label: ViNT + LoRA
   kind: train
   goal: image
   init: pretrained

@@ -6,6 +6,8 @@
 # Resume an interrupted run with the same command and task.resume=auto.
 task:
   name: pretrain
+  family: Pretraining
+  label: Pretraining (${task.goal} goals)
   kind: train
   goal: image
   init: scratch

@@ -3,6 +3,8 @@
 # The goal modality follows task.goal (image by default; task.goal=position: the GPS adapter, routing: commands).
 task:
   name: scratch
+  family: Scratch
+  label: Scratch (${task.goal} goals)
   kind: train
   goal: image
   init: scratch
