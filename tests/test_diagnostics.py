@@ -95,3 +95,33 @@ def test_per_waypoint_lateral_error_in_metres(batches) -> None:
     assert np.all(np.array(units["lateral_error_m"]) >= np.abs(units["lateral_bias_m"]) - 1e-4)
     # the left arc turns 0.24 rad over 3 waypoints (beyond 0.2), the right one 0.18: about half the samples turn
     assert 0.2 < units["turning_share"] < 0.8 and len(units["turning_lateral_error_m"]) == SMALL["len_traj_pred"]
+
+
+def test_distance_head_metrics_score_an_ideal_a_reversed_and_a_blind_head() -> None:
+    from vint_adapt.training.metrics import DistanceHeadMetrics
+
+    label = torch.tensor([1.0, 3.0, 5.0, 8.0, 20.0, 20.0])
+    negative = torch.tensor([False, False, False, False, True, True])
+    metrics = DistanceHeadMetrics("val/")
+    metrics.update(label[:3], label[:3], negative[:3])  # batches add up
+    metrics.update(label[3:], label[3:], negative[3:])
+    ideal = metrics.compute()
+    assert ideal["val/dist_mae"] == 0 and ideal["val/dist_spearman"] == pytest.approx(1.0)
+    assert ideal["val/dist_negative_auc"] == pytest.approx(1.0)
+    metrics.reset()
+    metrics.update(21.0 - label, label, negative)  # far predicted near, near far
+    reversed_ = metrics.compute()
+    assert reversed_["val/dist_spearman"] == pytest.approx(-1.0) and reversed_["val/dist_negative_auc"] == pytest.approx(0.0)
+    assert reversed_["val/dist_mae"] == pytest.approx(float((21.0 - 2 * label[:4]).abs().mean()))
+    metrics.reset()
+    metrics.update(torch.full((6,), 7.0), label, negative)  # a constant guess cannot rank or separate
+    blind = metrics.compute()
+    assert blind["val/dist_negative_auc"] == pytest.approx(0.5)
+
+
+def test_distance_diagnostics_on_a_split(batches) -> None:
+    from vint_adapt.diagnostics import distance_diagnostics
+
+    figures = distance_diagnostics(calibrated(gps_model(), batches), batches)
+    assert set(figures) == {"dist_mae", "dist_spearman", "dist_negative_auc", "dist_mae_constant_guess"}
+    assert figures["dist_mae"] >= 0 and -1 <= figures["dist_spearman"] <= 1 and figures["dist_mae_constant_guess"] > 0

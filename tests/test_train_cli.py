@@ -57,6 +57,9 @@ def test_each_regime_writes_config_metrics_and_checkpoints(regime_sweep: dict[st
         losses = [float(r["train/total_loss_step"]) for r in rows if r.get("train/total_loss_step")]
         assert losses and all(l == l and l < 1e6 for l in losses), task  # finite, logged
         assert any(r.get("val/total_loss") for r in rows), f"{task}: no validation metrics"
+        # the distance head is measured at every validation (MAE on positives, rank correlation, negative AUC)
+        assert any(r.get("val/dist_mae") and float(r["val/dist_mae"]) >= 0 for r in rows), task
+        assert all(key in rows[0] for key in ("val/dist_spearman", "val/dist_negative_auc")), task
         load_model(job / "model.pt")  # every run's output rebuilds from the weights-only file
 
 

@@ -15,6 +15,9 @@ For each model, over the split's samples with an action label (``action_mask``):
   the samples whose label turns (heading change at the last waypoint beyond 0.2 rad) as
   ``turning_lateral_error_m`` / ``turning_lateral_bias_m`` (``turning_share``: their share). Metres need the
   model file's ``metric_waypoint_spacing * waypoint_spacing`` (the CLI reads it).
+* ``dist_mae`` / ``dist_spearman`` / ``dist_negative_auc``: the temporal-distance head on the same samples
+  (:func:`distance_diagnostics`), with ``dist_mae_constant_guess`` for scale. Use ``--goal image`` for the
+  distance to image goals that graph navigation relies on.
 """
 
 from __future__ import annotations
@@ -76,6 +79,27 @@ def steering_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]], se
     }
 
 
+@torch.no_grad()
+def distance_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]]) -> dict[str, float]:
+    """The distance head's MAE and rank correlation on positives and its negative-vs-positive AUC over
+    ``batches`` (eval mode; :class:`~vint_adapt.training.metrics.DistanceHeadMetrics`), with the MAE of the
+    best constant guess (the positives' median label) beside it."""
+    from vint_adapt.data.transforms import normalize_frames
+    from vint_adapt.training.metrics import DistanceHeadMetrics
+    from vint_adapt.training.module import prepare_goal
+
+    model.eval()
+    metrics, labels = DistanceHeadMetrics(""), []
+    for batch in batches:
+        dist = model(normalize_frames(batch["obs"]), prepare_goal(batch["goal"]))[0]
+        metrics.update(dist, batch["dist_label"], batch["negative"])
+        labels.append(batch["dist_label"][~batch["negative"].bool()])
+    label = torch.cat(labels).double()
+    figures = {key: float(value) for key, value in metrics.compute().items()}
+    figures["dist_mae_constant_guess"] = float((label - label.median()).abs().mean()) if label.numel() else float("nan")
+    return figures
+
+
 def split_batches(root: str, split: str, goal: str, context_size: int, len_traj_pred: int,
                   batch_size: int = 32, seed: int = 0) -> list[dict[str, Any]]:
     """The samples of one dataset split for the ``goal`` task spec, in fixed batches."""
@@ -113,7 +137,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             batches = split_batches(args.data, args.split, args.goal, model.context_size, model.len_traj_pred)
         payload = load_checkpoint(path)
         metres = float(payload.get("metric_waypoint_spacing") or 1.0) * int(payload.get("waypoint_spacing") or 1)
-        results[str(path)] = figures = steering_diagnostics(model, batches, metres_per_unit=metres)
+        figures = {**steering_diagnostics(model, batches, metres_per_unit=metres),
+                   **distance_diagnostics(model, batches)}
+        results[str(path)] = figures
         print(f"{str(path):60s} " + " ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}"
                                              for k, v in figures.items()))
     if args.out:

@@ -43,13 +43,15 @@ NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
 DEFAULT_CSV = Path("results") / "table.csv"
 PLOT_NAME = "success_vs_data.png"
 
+# the distance head on the training run's validation split (runs made before these were logged: empty)
+DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
     "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
-    "lane_kept_rate", *LANE_KEYS, "val_total_loss", "train_seconds", "global_steps", "trainable_params",
+    "lane_kept_rate", *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds", "global_steps", "trainable_params",
     "total_params",
 )
 # what an evaluation was made in besides its town: the camera the town was seen through and the goal pace.
@@ -61,7 +63,7 @@ EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
-    "global_steps", "trainable_params", "total_params",
+    "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
 INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
            "total_params"}
@@ -197,6 +199,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
             "pool_hours": setting("data.pool_hours"), "train_hours": trained.get("train.train_hours"),
             "train_trajectories": trained.get("train.train_trajectories"), "seed": setting("seed"),
             "val_total_loss": trained.get("train.metrics.val_total_loss"),
+            **{key: trained.get(f"train.metrics.val/{key}") for key in DISTANCE_KEYS},
             **{key: trained.get(f"train.{key}") for key in
                ("train_seconds", "global_steps", "trainable_params", "total_params")},
         }

@@ -130,6 +130,7 @@ class ViNTDataset(Dataset):
             "obs": obs,
             "goal": goal,
             "dist_label": torch.tensor(float(draw.distance), dtype=torch.float32),
+            "negative": torch.tensor(bool(draw.negative)),  # a goal from anywhere in the split (distance: "far")
             "actions": torch.as_tensor(actions, dtype=torch.float32),
             "action_mask": torch.tensor(float(action_mask(draw, cfg)), dtype=torch.float32),
             "goal_pos": torch.as_tensor(goal_pos, dtype=torch.float32),

@@ -14,7 +14,7 @@ from vint_adapt.data.transforms import distinct_frames, normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
 from vint_adapt.training.loss import compute_losses
-from vint_adapt.training.metrics import make_loss_metrics
+from vint_adapt.training.metrics import DistanceHeadMetrics, make_loss_metrics
 
 
 def prepare_goal(goal: Any) -> Any:
@@ -111,6 +111,7 @@ class ViNTModule(pl.LightningModule):
         self._calibrated_at: int | None = None
         self.train_metrics = make_loss_metrics("train/", learn_angle)
         self.val_metrics = make_loss_metrics("val/", learn_angle)
+        self.val_distance = DistanceHeadMetrics("val/")
 
     # -- frozen parts (semantics: vint_adapt.model.freezing) -------------------------------------------
     def train(self, mode: bool = True) -> "ViNTModule":
@@ -173,8 +174,9 @@ class ViNTModule(pl.LightningModule):
                                                     prepare_goal(batch["goal"]))
         return self(batch["obs"], batch["goal"])
 
-    def _losses(self, batch: dict[str, Any]) -> dict[str, torch.Tensor]:
-        dist_pred, action_pred = self.predict_batch(batch)
+    def _losses(self, batch: dict[str, Any], predictions: tuple[torch.Tensor, torch.Tensor] | None = None
+                ) -> dict[str, torch.Tensor]:
+        dist_pred, action_pred = predictions if predictions is not None else self.predict_batch(batch)
         return compute_losses(
             dist_pred.float(), batch["dist_label"], action_pred.float(), batch["actions"], batch["action_mask"],
             alpha=self.alpha, learn_angle=self.learn_angle,
@@ -239,13 +241,17 @@ class ViNTModule(pl.LightningModule):
         self.recalibrate_batchnorm()
 
     def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:  # noqa: D102 - Lightning hook
-        self.val_metrics.update(self._losses(batch), batch["obs"].shape[0])
+        predictions = self.predict_batch(batch)
+        self.val_metrics.update(self._losses(batch, predictions), batch["obs"].shape[0])
+        self.val_distance.update(predictions[0], batch["dist_label"], batch["negative"])
 
     def on_validation_epoch_end(self) -> None:  # noqa: D102 - Lightning hook
         values = self.val_metrics.compute()
         self.log_dict(values, sync_dist=True)
+        self.log_dict(self.val_distance.compute(), sync_dist=True)
         self.log("val_total_loss", values["val/total_loss"], prog_bar=True, sync_dist=True)
         self.val_metrics.reset()
+        self.val_distance.reset()
 
     # -- optimisation --------------------------------------------------------------------------------
     def configure_optimizers(self) -> Any:
