@@ -36,7 +36,12 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         from vint_adapt.run_folder import claim_run_dir
 
         claim_run_dir(out, overwrite=cfg.task.overwrite)  # (a training run claims its folder in run_training)
-        summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
+        if cfg.task.kind == "topomap":
+            from vint_adapt.navigation.topomap import topomap_from_config
+
+            summary = topomap_from_config(cfg, out)
+        else:
+            summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
     write_json(out / "summary.json", summary)
     if cfg.task.kind in ("train", "evaluate"):
         from vint_adapt.records import write_record

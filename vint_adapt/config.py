@@ -16,7 +16,8 @@ from hydra.core.config_store import ConfigStore
 
 from vint_adapt.model.config import ViNTConfig
 
-TASK_KINDS = ("train", "collect", "evaluate")
+TASK_KINDS = ("train", "collect", "evaluate", "topomap")
+GRAPH_DISTANCES = ("model", "oracle")
 INIT_CHOICES = ("pretrained", "scratch")
 FREEZE_CHOICES = ("obs_encoder", "goal_encoder", "transformer", "heads", "backbone")
 SCHEDULES = ("cosine", "constant")
@@ -184,6 +185,17 @@ class LoggerConfig:
 
 
 @dataclass
+class GraphConfig:
+    """A topological map of the town (``task=topomap``): nodes from recorded traversals, shortcut edges where
+    the distance says a node is reachable from another (vint_adapt/navigation/topomap.py)."""
+
+    node_every: int = 8  # frames between nodes along a traversal (2 s at 4 Hz, ~16 m at cruise speed)
+    shortcut_threshold: float = 4.0  # [frames] a predicted distance below this adds a shortcut edge
+    # model: ViNT's distance head (checkpoint=, image goals); oracle: the recorded poses (privileged, a reference)
+    distance: str = "model"
+
+
+@dataclass
 class PathsConfig:
     """Where shared caches live (datasets, frame caches, pretrained backbones)."""
 
@@ -203,6 +215,7 @@ class Config:
     trainer: TrainerConfig = field(default_factory=TrainerConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    graph: GraphConfig = field(default_factory=GraphConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
@@ -264,6 +277,7 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("eval.lookahead_min", _positive, "> 0"), ("eval.lookahead_time", _non_negative, ">= 0"),
     ("eval.speed_gain", _positive, "> 0"), ("eval.max_lateral_accel", _positive, "> 0"),
     ("eval.min_speed", _non_negative, ">= 0"),
+    ("graph.node_every", _positive, ">= 1"), ("graph.shortcut_threshold", _non_negative, ">= 0"),
 )
 
 
@@ -334,6 +348,7 @@ def validate(cfg: Any) -> None:
     check_choice(cfg.task.init, INIT_CHOICES, "task.init")
     check_choice(cfg.optim.schedule, SCHEDULES, "optim.schedule")
     check_choice(cfg.policy, POLICIES, "policy")
+    check_choice(cfg.graph.distance, GRAPH_DISTANCES, "graph.distance")
     if cfg.data.camera is not None:
         check_choice(cfg.data.camera, CAMERAS, "data.camera")
     check_choice(cfg.eval.goal_pace, GOAL_PACES, "eval.goal_pace")
@@ -343,5 +358,5 @@ def validate(cfg: Any) -> None:
         raise ValueError("set at most one of data.hours and data.fraction")
     check_bounds(cfg)
     check_known_keys(cfg, check_trainer=cfg.task.kind == "train")
-    if cfg.task.kind in ("train", "collect"):
+    if cfg.task.kind in ("train", "collect", "topomap"):
         check_writable(cfg.paths.cache_dir, "paths.cache_dir")

@@ -1,0 +1,93 @@
+"""Topological maps (issue 19): nodes and edges from traversals, the distance head's batched path, the saved
+format, and the ``task=topomap`` recipe."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from tests.conftest import TINY, run_cli
+from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.data.transforms import frames_to_channels, normalize_frames
+from vint_adapt.model.vint import ViNT
+from vint_adapt.navigation.topomap import (SHORTCUT, TRAVERSAL, PoseDistance, ViNTDistance, add_shortcuts,
+                                           load_topomap, map_nodes, save_topomap)
+
+SMALL = dict(context_size=1, len_traj_pred=3, mha_num_attention_heads=2, mha_num_attention_layers=1)
+
+
+def _drive(name: str, start_x: float, frames: int, seed: int, step: float = 2.0) -> Trajectory:
+    """A straight drive east along y=0 from ``start_x``, ``step`` metres a frame, random images."""
+    rng = np.random.default_rng(seed)
+    x = start_x + step * np.arange(frames)
+    return Trajectory(name, rng.integers(0, 255, (frames, 64, 85, 3), dtype=np.uint8),
+                      np.stack([x, np.zeros(frames)], axis=1), np.zeros(frames), step, 4.0)
+
+
+def test_nodes_traversal_edges_and_oracle_shortcuts() -> None:
+    # two drives along the same road: the second starts 40 m ahead of the first
+    trips = [_drive("a", 0.0, 41, 0), _drive("b", 40.0, 41, 1)]
+    topomap = map_nodes(trips, node_every=4, context_size=1, town="line")
+    assert len(topomap) == 2 * 10 and list(topomap.frame[:3]) == [1, 5, 9]
+    traversal = [(s, t) for s, t, _, kind in topomap.edges if kind == TRAVERSAL]
+    assert len(traversal) == 2 * 9 and all(topomap.traversal[s] == topomap.traversal[t] and t == s + 1
+                                           for s, t in traversal)
+    added = add_shortcuts(topomap, PoseDistance(topomap.pose, metres_per_frame=2.0), threshold=6.0)
+    shortcuts = [(s, t, w) for s, t, w, kind in topomap.edges if kind == SHORTCUT]
+    assert added == len(shortcuts) > 0
+    for s, t, w in shortcuts:  # only nodes ahead, closer than the threshold, never a traversal edge again
+        gap = topomap.pose[t, 0] - topomap.pose[s, 0]
+        assert 0 < gap and w == pytest.approx(gap / 2.0) and w < 6.0 and (s, t) not in traversal
+    import networkx as nx
+
+    graph = topomap.graph()  # the end of drive b is reachable from the start of drive a only through a shortcut
+    path = nx.shortest_path(graph, 0, len(topomap) - 1, weight="weight")
+    assert any(graph.edges[u, v]["kind"] == SHORTCUT for u, v in zip(path, path[1:]))
+    assert not nx.has_path(graph, len(topomap) - 1, 0)  # a car does not drive backwards
+
+
+def test_batched_distance_head_equals_the_plain_forward() -> None:
+    torch.manual_seed(0)
+    model = ViNT(**SMALL).eval()
+    trips = [_drive("a", 0.0, 20, 2), _drive("b", 100.0, 20, 3)]
+    topomap = map_nodes(trips, node_every=3, context_size=1)
+    distance = ViNTDistance(model, trips, topomap.traversal, topomap.frame)
+    sources, targets = np.array([0, 2, 5, 9]), np.array([7, 1, 0, 3])
+    batched = distance(sources, targets)
+    with torch.no_grad():
+        for k, (i, j) in enumerate(zip(sources, targets)):
+            t, f = topomap.traversal[i], topomap.frame[i]
+            obs = normalize_frames(frames_to_channels(trips[t].frames[f - 1:f + 1])[None])
+            goal = normalize_frames(torch.from_numpy(topomap.images[j]).permute(2, 0, 1)[None])
+            assert batched[k] == pytest.approx(float(model(obs, goal)[0]), abs=1e-4)
+
+
+def test_saved_map_loads_back_the_same(tmp_path: Path) -> None:
+    trips = [_drive("a", 0.0, 30, 4), _drive("b", 20.0, 30, 5)]
+    topomap = map_nodes(trips, node_every=5, context_size=1, town="line")
+    add_shortcuts(topomap, PoseDistance(topomap.pose, metres_per_frame=2.0), threshold=8.0)
+    loaded = load_topomap(save_topomap(topomap, tmp_path / "map"))
+    assert np.array_equal(loaded.images, topomap.images) and np.allclose(loaded.pose, topomap.pose)
+    assert loaded.edges == topomap.edges and loaded.town == "line" and loaded.settings["shortcut_threshold"] == 8.0
+    with pytest.raises(FileNotFoundError, match="task=topomap"):
+        load_topomap(tmp_path / "nothing")
+
+
+def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_path: Path) -> None:
+    common = ["task=topomap", "env=val", "data.pool_hours=0.02", f"paths.cache_dir={workspace / '.cache'}",
+              *[o for o in TINY if o.startswith("backbone.")]]
+    oracle, learned = tmp_path / "oracle", tmp_path / "learned"
+    run_cli(*common, "graph.distance=oracle", f"hydra.run.dir={oracle}", cwd=workspace)
+    run_cli(*common, f"checkpoint={tiny_backbone}", f"hydra.run.dir={learned}", cwd=workspace)
+    for folder in (oracle, learned):
+        summary = json.loads((folder / "summary.json").read_text())
+        topomap = load_topomap(folder)
+        assert summary["nodes"] == len(topomap) > 10 and summary["town"] == "val"
+        assert summary["traversal_edges"] == topomap.kind_counts()[TRAVERSAL] > 0
+    assert json.loads((oracle / "summary.json").read_text())["shortcut_edges"] > 0
+    refused = run_cli(*common, f"hydra.run.dir={tmp_path / 'no_model'}", cwd=workspace, check=False)
+    assert refused.returncode != 0 and "graph.distance=oracle" in refused.stderr

@@ -1,0 +1,253 @@
+"""A topological map of a town from recorded traversals: image nodes, traversal edges and shortcut edges.
+
+Nodes are every ``node_every``-th frame of each traversal (a recorded trajectory). Two kinds of directed edge
+join them (a car drives forwards only):
+
+- ``traversal``: from each node to the next one of its traversal, weight ``node_every`` frames;
+- ``shortcut``: from node ``i`` to a node ``j`` of another place in the recordings when the distance function
+  predicts that ``j`` is reachable from ``i`` in fewer than ``shortcut_threshold`` frames; weight = that
+  prediction. With ViNT's distance head (:class:`ViNTDistance`) these are the links the model believes in;
+  :class:`PoseDistance` (privileged: the recorded poses) gives the map an oracle would build, for comparison.
+
+Saved as a folder (:func:`save_topomap` / :func:`load_topomap`)::
+
+    graph.json    {"format": "vint_adapt.topomap", "version": 1, "town": <name>, "settings": {...},
+                   "nodes": [{"id", "traversal", "frame", "pose": [x, y, yaw]}, ...],
+                   "edges": [{"source", "target", "weight", "kind"}, ...]}
+    nodes/<id>.png  the frame the car saw at the node (the subgoal image given to ViNT)
+
+Poses (world frame, metres and radians) are kept for evaluation and pictures only; navigation never reads them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import torch
+
+from vint_adapt.data.trajectory import Trajectory
+
+FORMAT = "vint_adapt.topomap"
+VERSION = 1
+GRAPH_FILE = "graph.json"
+NODE_DIR = "nodes"
+TRAVERSAL, SHORTCUT = "traversal", "shortcut"
+
+# (source node ids, target node ids) -> predicted temporal distances in frames, one per pair
+DistanceFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass
+class TopoMap:
+    """Nodes (images, traversal and frame of origin, evaluation-only poses) and weighted directed edges."""
+
+    images: np.ndarray  # uint8 [N, H, W, 3]
+    traversal: np.ndarray  # int [N]: which recorded trajectory the node comes from
+    frame: np.ndarray  # int [N]: its frame index in that trajectory
+    pose: np.ndarray  # float [N, 3]: x, y, yaw (evaluation only)
+    edges: list[tuple[int, int, float, str]] = field(default_factory=list)  # (source, target, frames, kind)
+    town: str | None = None
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.traversal.shape[0])
+
+    def graph(self):
+        """The map as a ``networkx.DiGraph`` (edge attribute ``weight`` in frames, ``kind``)."""
+        import networkx as nx
+
+        graph = nx.DiGraph()
+        graph.add_nodes_from(range(len(self)))
+        for source, target, weight, kind in self.edges:
+            graph.add_edge(source, target, weight=float(weight), kind=kind)
+        return graph
+
+    def kind_counts(self) -> dict[str, int]:
+        """Number of edges of each kind."""
+        counts = {TRAVERSAL: 0, SHORTCUT: 0}
+        for *_, kind in self.edges:
+            counts[kind] += 1
+        return counts
+
+
+def node_frames(trajectory: Trajectory, node_every: int, context_size: int) -> np.ndarray:
+    """Frame indices of a traversal's nodes: every ``node_every``-th frame that has a full context behind it."""
+    return np.arange(context_size, len(trajectory), node_every)
+
+
+def map_nodes(trajectories: Sequence[Trajectory], node_every: int = 8, context_size: int = 5,
+              town: str | None = None) -> TopoMap:
+    """The nodes of ``trajectories`` (every ``node_every``-th frame with a full context) and their traversal edges."""
+    if node_every < 1:
+        raise ValueError(f"graph.node_every must be >= 1, got {node_every}")
+    traversal, frame = [], []
+    for t, trajectory in enumerate(trajectories):
+        frames = node_frames(trajectory, node_every, context_size)
+        traversal += [t] * len(frames)
+        frame += frames.tolist()
+    if not frame:
+        raise ValueError("no trajectory is long enough for a node (every node needs its context frames)")
+    traversal, frame = np.asarray(traversal), np.asarray(frame)
+    images = np.stack([trajectories[t].frames[f] for t, f in zip(traversal, frame)])
+    pose = np.array([[*trajectories[t].position[f], trajectories[t].yaw[f]] for t, f in zip(traversal, frame)])
+    edges = [(i, i + 1, float(node_every), TRAVERSAL) for i in range(len(frame) - 1)
+             if traversal[i] == traversal[i + 1]]
+    settings = {"node_every": int(node_every), "context_size": int(context_size)}
+    return TopoMap(images, traversal, frame, pose, edges, town, settings)
+
+
+def add_shortcuts(topomap: TopoMap, distance: DistanceFn, threshold: float, batch_size: int = 256) -> int:
+    """Add a shortcut edge for every ordered pair of nodes not yet joined whose predicted distance is below
+    ``threshold`` frames (weight: the prediction). Returns how many were added."""
+    linked = {(i, j) for i, j, *_ in topomap.edges}
+    sources, targets = np.nonzero(~np.eye(len(topomap), dtype=bool))
+    keep = np.array([(i, j) not in linked for i, j in zip(sources, targets)], dtype=bool)
+    sources, targets = sources[keep], targets[keep]
+    added = 0
+    for start in range(0, len(sources), batch_size):
+        s, t = sources[start:start + batch_size], targets[start:start + batch_size]
+        predicted = np.asarray(distance(s, t), dtype=float)
+        new = [(int(i), int(j), float(d), SHORTCUT) for i, j, d in zip(s, t, predicted) if d < threshold]
+        topomap.edges += new
+        added += len(new)
+    topomap.settings["shortcut_threshold"] = float(threshold)
+    return added
+
+
+class PoseDistance:
+    """Privileged distances from the recorded poses: the frames a car at ``metres_per_frame`` needs to reach a
+    node ahead of it along its heading (within ``lateral_tolerance`` metres to the side and ``max_turn`` radians
+    of heading change); infinite otherwise. The oracle's map, for comparison with the model's."""
+
+    def __init__(self, pose: np.ndarray, metres_per_frame: float, lateral_tolerance: float = 2.0,
+                 max_turn: float = 0.6) -> None:
+        self.pose, self.step = np.asarray(pose, dtype=float), float(metres_per_frame)
+        self.lateral, self.max_turn = float(lateral_tolerance), float(max_turn)
+
+    def __call__(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Predicted frames for each (source, target) pair."""
+        a, b = self.pose[sources], self.pose[targets]
+        delta = b[:, :2] - a[:, :2]
+        ahead = delta[:, 0] * np.cos(a[:, 2]) + delta[:, 1] * np.sin(a[:, 2])
+        side = -delta[:, 0] * np.sin(a[:, 2]) + delta[:, 1] * np.cos(a[:, 2])
+        turn = np.abs((b[:, 2] - a[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+        reachable = (ahead > 0) & (np.abs(side) <= self.lateral) & (turn <= self.max_turn)
+        return np.where(reachable, ahead / self.step, np.inf)
+
+
+class ViNTDistance:
+    """ViNT's distance head from a node's context (its frame and the ``context_size`` before it) to another
+    node's image, batched through per-frame observation features computed once for every traversal."""
+
+    def __init__(self, model: torch.nn.Module, trajectories: Sequence[Trajectory], traversal: np.ndarray,
+                 frame: np.ndarray) -> None:
+        from vint_adapt.model.feature_cache import compute_frame_features
+
+        self.model = model.eval()
+        self.context = int(model.context_size)
+        self.trajectories, self.traversal, self.frame = trajectories, traversal, frame
+        self.features = [compute_frame_features(model.obs_encoder, t.frames) for t in trajectories]
+
+    @torch.no_grad()
+    def __call__(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Predicted frames from each source node's context to each target node's image."""
+        from vint_adapt.data.transforms import normalize_frames
+        from vint_adapt.model.feature_cache import forward_from_features
+
+        features = torch.stack([self.features[self.traversal[i]][self.frame[i] - self.context:self.frame[i] + 1]
+                                for i in sources])
+        current = normalize_frames(self._images(sources))
+        goal = normalize_frames(self._images(targets))
+        distance, _ = forward_from_features(self.model, features, goal, current)
+        return distance.reshape(-1).double().numpy()
+
+    def _images(self, nodes: np.ndarray) -> torch.Tensor:
+        frames = np.stack([self.trajectories[self.traversal[i]].frames[self.frame[i]] for i in nodes])
+        return torch.from_numpy(frames).permute(0, 3, 1, 2).contiguous()
+
+
+def save_topomap(topomap: TopoMap, folder: str | Path) -> Path:
+    """Write ``graph.json`` and one PNG per node into ``folder`` (atomically, file by file; graph.json last)."""
+    from PIL import Image
+
+    from vint_adapt.atomic import save_image, write_json
+
+    folder = Path(folder)
+    for i, image in enumerate(topomap.images):
+        save_image(Image.fromarray(image), folder / NODE_DIR / f"{i}.png")
+    nodes = [{"id": i, "traversal": int(topomap.traversal[i]), "frame": int(topomap.frame[i]),
+              "pose": [float(v) for v in topomap.pose[i]]} for i in range(len(topomap))]
+    edges = [{"source": int(s), "target": int(t), "weight": float(w), "kind": k} for s, t, w, k in topomap.edges]
+    write_json(folder / GRAPH_FILE, {"format": FORMAT, "version": VERSION, "town": topomap.town,
+                                     "settings": topomap.settings, "nodes": nodes, "edges": edges}, indent=1)
+    return folder
+
+
+def load_topomap(folder: str | Path) -> TopoMap:
+    """Read a map written by :func:`save_topomap`; a missing or foreign file is a clear error naming it."""
+    from PIL import Image
+
+    path = Path(folder) / GRAPH_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"no topological map at {folder} (expected {path}; make one with task=topomap)")
+    data = json.loads(path.read_text())
+    if data.get("format") != FORMAT or data.get("version") != VERSION:
+        raise ValueError(f"{path}: not a version-{VERSION} {FORMAT} file")
+    nodes = sorted(data["nodes"], key=lambda node: node["id"])
+    images = np.stack([np.asarray(Image.open(Path(folder) / NODE_DIR / f"{node['id']}.png").convert("RGB"))
+                       for node in nodes])
+    return TopoMap(images, np.array([n["traversal"] for n in nodes]), np.array([n["frame"] for n in nodes]),
+                   np.array([n["pose"] for n in nodes], dtype=float),
+                   [(e["source"], e["target"], e["weight"], e["kind"]) for e in data["edges"]],
+                   data.get("town"), data.get("settings") or {})
+
+
+def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
+    """``task=topomap``: map ``env`` from its collected traversals into ``out_dir``; returns the summary."""
+    import time
+
+    from omegaconf import OmegaConf
+
+    from vint_adapt.data.format import load_dataset
+    from vint_adapt.datasets import ensure_town_dataset
+    from vint_adapt.sim.towns import resolve_town_config
+
+    started = time.time()
+    town = resolve_town_config(OmegaConf.to_container(cfg.env, resolve=True))
+    root = ensure_town_dataset(cfg.paths.cache_dir, town, cfg.data.pool_hours, cfg.data.collect_seed)
+    trajectories = [t for split in ("train", "test") for t in load_dataset(root, split)]
+    model = _distance_model(cfg) if cfg.graph.distance == "model" else None
+    context = int(model.context_size) if model is not None else int(cfg.backbone.context_size)
+    topomap = map_nodes(trajectories, cfg.graph.node_every, context, town.name)
+    if model is not None:
+        distance: DistanceFn = ViNTDistance(model, trajectories, topomap.traversal, topomap.frame)
+    else:
+        distance = PoseDistance(topomap.pose, metres_per_frame=float(trajectories[0].metric_waypoint_spacing))
+    add_shortcuts(topomap, distance, cfg.graph.shortcut_threshold)
+    topomap.settings.update(distance=cfg.graph.distance, checkpoint=cfg.checkpoint, dataset=str(root))
+    save_topomap(topomap, out_dir)
+    counts = topomap.kind_counts()
+    return {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": len(trajectories),
+            "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT], "distance": cfg.graph.distance,
+            "checkpoint": cfg.checkpoint, "seconds": time.time() - started, "folder": str(out_dir)}
+
+
+def _distance_model(cfg: Any) -> torch.nn.Module:
+    """The model whose distance head links the map: ``checkpoint=``, which must take image goals."""
+    from vint_adapt.checkpoint import load_checkpoint
+    from vint_adapt.evaluation.runner import resolve_checkpoint
+    from vint_adapt.training.build import load_model
+
+    if not cfg.checkpoint:
+        raise ValueError("task=topomap with graph.distance=model needs checkpoint=<run dir or model.pt> (a model "
+                         "with image goals), or graph.distance=oracle for the map the recorded poses give")
+    path = resolve_checkpoint(cfg.checkpoint)
+    goal = load_checkpoint(path).get("goal") or "image"
+    if goal != "image":
+        raise ValueError(f"checkpoint={cfg.checkpoint} takes '{goal}' goals; a topological map links image "
+                         "nodes, so its model must take image goals (e.g. the pretrain or image_finetune recipes)")
+    return load_model(path)
