@@ -78,7 +78,7 @@ def test_saved_map_loads_back_the_same(tmp_path: Path) -> None:
 
 
 def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_path: Path) -> None:
-    common = ["task=topomap", "env=val", "data.pool_hours=0.02", f"paths.cache_dir={workspace / '.cache'}",
+    common = ["task=topomap", "env=val", "data.pool_hours=0.05", "graph.node_every=16", f"paths.cache_dir={workspace / '.cache'}",
               *[o for o in TINY if o.startswith("backbone.")]]
     oracle, learned = tmp_path / "oracle", tmp_path / "learned"
     run_cli(*common, "graph.distance=oracle", f"hydra.run.dir={oracle}", cwd=workspace)
@@ -89,5 +89,48 @@ def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_pa
         assert summary["nodes"] == len(topomap) > 10 and summary["town"] == "val"
         assert summary["traversal_edges"] == topomap.kind_counts()[TRAVERSAL] > 0
     assert json.loads((oracle / "summary.json").read_text())["shortcut_edges"] > 0
+    # the model's localisation on the collection's held-out drive, against the recorded poses
+    figures = json.loads((learned / "summary.json").read_text())["localization"]
+    assert figures["steps"] > 5 and figures["median_error_m"] >= 0 and 0 <= figures["within_10m"] <= 1
+    traces = json.loads((learned / "localization.json").read_text())
+    assert sum(len(t["trace"]["node"]) for t in traces.values()) == figures["steps"]
     refused = run_cli(*common, f"hydra.run.dir={tmp_path / 'no_model'}", cwd=workspace, check=False)
     assert refused.returncode != 0 and "graph.distance=oracle" in refused.stderr
+
+
+class _PositionReader(torch.nn.Module):
+    """A stand-in distance head that reads positions written into the images' first pixel: predicted frames =
+    metres to the goal ahead / 2 (99 when behind). Ideal, to test localisation and planning themselves."""
+
+    context_size = 1
+
+    @staticmethod
+    def _x(images: torch.Tensor) -> torch.Tensor:
+        from vint_adapt.data.transforms import IMAGENET_MEAN, IMAGENET_STD
+
+        return ((images[:, 0, 0, 0] * IMAGENET_STD[0] + IMAGENET_MEAN[0]) * 255).round()
+
+    def forward(self, obs_img: torch.Tensor, goal: torch.Tensor):
+        gap = self._x(goal) - self._x(obs_img[:, -3:])
+        return torch.where(gap >= 0, gap / 2.0, torch.full_like(gap, 99.0))[:, None], None
+
+
+def _marked(trajectory: Trajectory) -> Trajectory:
+    trajectory.frames[:, 0, 0, 0] = np.round(trajectory.position[:, 0]).astype(np.uint8)
+    return trajectory
+
+
+def test_localization_follows_a_drive_and_planning_follows_the_map() -> None:
+    from vint_adapt.navigation.localize import Localizer, next_subgoal, plan, replay_localization
+
+    topomap = map_nodes([_marked(_drive("map", 0.0, 60, 6))], node_every=4, context_size=1)
+    drive = _marked(_drive("again", 1.0, 50, 7))  # the same road driven again, 1 m on, other images
+    result = replay_localization(Localizer(_PositionReader(), topomap, radius=2), drive, every=2)
+    assert result["steps"] == len(range(1, 50, 2)) and result["backward_jumps"] == 0.0
+    # the nearest node ahead is at most one node spacing (8 m) away, and the windowed search keeps up
+    assert result["within_10m"] == 1.0 and result["median_error_m"] <= 8.0
+    assert all(0 <= topomap.pose[n, 0] - x <= 8.0 for n, x in
+               zip(result["trace"]["node"], drive.position[result["trace"]["frame"], 0]))
+    path = plan(topomap, 0, len(topomap) - 1)
+    assert path == list(range(len(topomap))) and plan(topomap, len(topomap) - 1, 0) is None
+    assert next_subgoal(path, distance_to_closest=5.0) == 0 and next_subgoal(path, distance_to_closest=1.0) == 1

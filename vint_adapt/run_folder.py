@@ -10,7 +10,7 @@ log = logging.getLogger(__name__)
 
 # what a training or evaluation job writes into its folder (Hydra's own .hydra/ and job log are not ours)
 RUN_OUTPUTS = ("resolved_config.yaml", "checkpoints", "csv", "model.pt", "trained_parts.pt", "lora_adapter",
-               "train_summary.json", "summary.json", "eval", "wandb", "graph.json", "nodes")
+               "train_summary.json", "summary.json", "eval", "wandb", "graph.json", "nodes", "localization.json")
 LAST_CHECKPOINT = Path("checkpoints") / "last.ckpt"
 
 

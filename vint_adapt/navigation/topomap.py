@@ -219,11 +219,12 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
     started = time.time()
     town = resolve_town_config(OmegaConf.to_container(cfg.env, resolve=True))
     root = ensure_town_dataset(cfg.paths.cache_dir, town, cfg.data.pool_hours, cfg.data.collect_seed)
-    trajectories = [t for split in ("train", "test") for t in load_dataset(root, split)]
-    model = _distance_model(cfg) if cfg.graph.distance == "model" else None
+    # the map is built from the collection's train split; its test split (other drives) measures localisation
+    trajectories, held_out = load_dataset(root, "train"), load_dataset(root, "test")
+    model = _distance_model(cfg) if cfg.graph.distance == "model" or cfg.checkpoint else None
     context = int(model.context_size) if model is not None else int(cfg.backbone.context_size)
     topomap = map_nodes(trajectories, cfg.graph.node_every, context, town.name)
-    if model is not None:
+    if cfg.graph.distance == "model":
         distance: DistanceFn = ViNTDistance(model, trajectories, topomap.traversal, topomap.frame)
     else:
         distance = PoseDistance(topomap.pose, metres_per_frame=float(trajectories[0].metric_waypoint_spacing))
@@ -231,9 +232,31 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
     topomap.settings.update(distance=cfg.graph.distance, checkpoint=cfg.checkpoint, dataset=str(root))
     save_topomap(topomap, out_dir)
     counts = topomap.kind_counts()
-    return {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": len(trajectories),
-            "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT], "distance": cfg.graph.distance,
-            "checkpoint": cfg.checkpoint, "seconds": time.time() - started, "folder": str(out_dir)}
+    summary = {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": len(trajectories),
+               "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT],
+               "distance": cfg.graph.distance, "checkpoint": cfg.checkpoint}
+    if model is not None and held_out:
+        summary["localization"] = _localization_figures(model, topomap, held_out, out_dir)
+    summary.update(seconds=time.time() - started, folder=str(out_dir))
+    return summary
+
+
+def _localization_figures(model: torch.nn.Module, topomap: TopoMap, drives: Sequence[Trajectory],
+                          out_dir: str | Path) -> dict[str, Any]:
+    """Localisation of the model over ``drives`` the map was not built from (``localization.json`` holds the
+    per-step traces); the summary pools every step."""
+    from vint_adapt.atomic import write_json
+    from vint_adapt.navigation.localize import Localizer, replay_localization
+
+    localizer = Localizer(model, topomap)
+    replays = [replay_localization(localizer, drive, every=4) for drive in drives]  # once a second
+    write_json(Path(out_dir) / "localization.json", {drive.name: replay for drive, replay in zip(drives, replays)},
+               indent=1)
+    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
+    return {"drives": len(drives), "steps": int(error.size), "median_error_m": float(np.median(error)),
+            "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
+            "within_10m": float((error <= 10).mean()),
+            "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}
 
 
 def _distance_model(cfg: Any) -> torch.nn.Module:

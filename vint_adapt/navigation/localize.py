@@ -1,0 +1,114 @@
+"""Localising against a topological map with ViNT's distance head, and planning over it.
+
+The rule follows the official single-path deployment (``navigate.py``), generalised from a chain to a graph:
+the candidates are the nodes within ``radius`` hops of the last localised node (all nodes before the first
+localisation), scored in one batch by the predicted temporal distance from the current context to each
+node's image; the closest is the localised node. :func:`replay_localization` measures this offline on a
+recorded drive that the map was not built from, against the recorded poses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+
+from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.navigation.topomap import TopoMap
+
+
+@dataclass
+class Localization:
+    """The localised node, its predicted distance (frames) and every candidate scored."""
+
+    node: int
+    distance: float
+    candidates: np.ndarray
+    distances: np.ndarray
+
+
+class Localizer:
+    """Scores map nodes against the current context with a model's distance head (image goals)."""
+
+    def __init__(self, model: torch.nn.Module, topomap: TopoMap, radius: int = 4, batch_size: int = 64) -> None:
+        from vint_adapt.data.transforms import normalize_frames
+
+        self.model = model.eval()
+        self.topomap, self.radius, self.batch_size = topomap, int(radius), int(batch_size)
+        self.graph = topomap.graph().to_undirected(as_view=True)  # hops either way: the map may run backwards
+        self.node_images = normalize_frames(torch.from_numpy(topomap.images).permute(0, 3, 1, 2).contiguous())
+
+    def candidates(self, around: int | None) -> np.ndarray:
+        """The nodes within ``radius`` hops of ``around`` (every node when None)."""
+        import networkx as nx
+
+        if around is None:
+            return np.arange(len(self.topomap))
+        near = nx.single_source_shortest_path_length(self.graph, around, cutoff=self.radius)
+        return np.array(sorted(near))
+
+    @torch.no_grad()
+    def distances(self, obs_img: torch.Tensor, nodes: np.ndarray) -> np.ndarray:
+        """Predicted frames from the context ``obs_img`` ``[1, 3(P+1), H, W]`` (normalised) to each node's image."""
+        out = []
+        for start in range(0, len(nodes), self.batch_size):
+            chunk = torch.as_tensor(nodes[start:start + self.batch_size])
+            goals = self.node_images[chunk]
+            out.append(self.model(obs_img.expand(len(chunk), -1, -1, -1), goals)[0].reshape(-1))
+        return torch.cat(out).double().numpy()
+
+    def localize(self, obs_img: torch.Tensor, around: int | None = None) -> Localization:
+        """The candidate node predicted nearest to the context."""
+        nodes = self.candidates(around)
+        distances = self.distances(obs_img, nodes)
+        best = int(np.argmin(distances))
+        return Localization(int(nodes[best]), float(distances[best]), nodes, distances)
+
+
+def plan(topomap: TopoMap, start: int, goal: int) -> list[int] | None:
+    """The shortest path of nodes from ``start`` to ``goal`` (edge weights in frames), or None if unreachable."""
+    import networkx as nx
+
+    try:
+        return nx.shortest_path(topomap.graph(), start, goal, weight="weight")
+    except nx.NetworkXNoPath:
+        return None
+
+
+def next_subgoal(path: list[int], distance_to_closest: float, close_threshold: float = 3.0) -> int:
+    """The official rule: drive to the localised node while it is farther than ``close_threshold`` frames,
+    else to the node after it on the path (the goal itself once there)."""
+    if distance_to_closest > close_threshold or len(path) == 1:
+        return path[0]
+    return path[1]
+
+
+def replay_localization(localizer: Localizer, trajectory: Trajectory, every: int = 1) -> dict[str, Any]:
+    """Localise each ``every``-th frame of a recorded drive (windowed after the first, global, step) and
+    compare the localised node's recorded pose with the drive's own (privileged, for measurement only).
+
+    Returns the per-step trace (frame, node, error in metres) and its summary: median and 90th-percentile
+    error, the share of steps within 5 / 10 m, and how often the estimate jumped back along the map's own
+    traversal (the flicker users of the official deployment report).
+    """
+    from vint_adapt.data.transforms import frames_to_channels, normalize_frames
+
+    context = int(localizer.model.context_size)
+    pose = localizer.topomap.pose
+    frames, nodes, errors, around = [], [], [], None
+    for f in range(context, len(trajectory), every):
+        obs = normalize_frames(frames_to_channels(trajectory.frames[f - context:f + 1])[None])
+        found = localizer.localize(obs, around)
+        around = found.node
+        frames.append(f)
+        nodes.append(found.node)
+        errors.append(float(np.linalg.norm(pose[found.node, :2] - trajectory.position[f])))
+    error = np.asarray(errors)
+    traversal, index = localizer.topomap.traversal[nodes], np.asarray(nodes)
+    back = [(t0 == t1 and i1 < i0) for t0, t1, i0, i1 in zip(traversal, traversal[1:], index, index[1:])]
+    return {"steps": len(frames), "median_error_m": float(np.median(error)),
+            "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
+            "within_10m": float((error <= 10).mean()), "backward_jumps": float(np.mean(back)) if back else 0.0,
+            "trace": {"frame": frames, "node": nodes, "error_m": [round(e, 3) for e in errors]}}
