@@ -14,12 +14,11 @@ from typing import Any, Callable, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
-from vint_adapt.model.config import ViNTConfig
+from vint_adapt.model.config import FREEZE_GROUPS, ViNTConfig
 
 TASK_KINDS = ("train", "collect", "evaluate", "topomap")
 GRAPH_DISTANCES = ("model", "oracle")
 INIT_CHOICES = ("pretrained", "scratch")
-FREEZE_CHOICES = ("obs_encoder", "goal_encoder", "transformer", "heads", "backbone")
 SCHEDULES = ("cosine", "constant")
 POLICIES = ("checkpoint", "oracle", "straight", "autopilot")
 
@@ -353,7 +352,7 @@ def validate(cfg: Any) -> None:
         check_choice(cfg.data.camera, CAMERAS, "data.camera")
     check_choice(cfg.eval.goal_pace, GOAL_PACES, "eval.goal_pace")
     for item in cfg.task.freeze:
-        check_choice(item, FREEZE_CHOICES, "task.freeze")
+        check_choice(item, tuple(FREEZE_GROUPS), "task.freeze")
     if cfg.data.hours is not None and cfg.data.fraction is not None:
         raise ValueError("set at most one of data.hours and data.fraction")
     check_bounds(cfg)

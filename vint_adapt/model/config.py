@@ -1,8 +1,19 @@
-"""The ViNT architecture arguments, light to import (the Hydra schema extends it)."""
+"""The ViNT architecture arguments and its freezable parameter groups, light to import (the Hydra schema
+extends them)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+# task.freeze groups -> the parameter-name prefixes each one freezes
+FREEZE_GROUPS: dict[str, tuple[str, ...]] = {
+    "obs_encoder": ("obs_encoder",),
+    "goal_encoder": ("goal_encoder",),
+    "transformer": ("decoder.positional_encoding", "decoder.sa_decoder"),
+    "heads": ("compress_obs_enc", "decoder.output_layers", "dist_predictor", "action_predictor"),
+    # everything but the goal adapter (goal_encoder + compress_goal_enc): adapter-only training
+    "backbone": ("obs_encoder", "compress_obs_enc", "decoder", "dist_predictor", "action_predictor"),
+}
 
 
 @dataclass

@@ -16,6 +16,7 @@ from vint_adapt.checkpoint import (
     load_state_dict_checked,
     save_checkpoint,
 )
+from vint_adapt.model.config import FREEZE_GROUPS
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT, ViNTConfig
 from vint_adapt.registry import get_adapter
 
@@ -80,14 +81,6 @@ def load_weights(model: ViNT, path: str | Path, strict: bool = False,
     return missing, unexpected, goal_loaded
 
 
-FREEZE_GROUPS = {
-    "obs_encoder": ("obs_encoder",),
-    "goal_encoder": ("goal_encoder",),
-    "transformer": ("decoder.positional_encoding", "decoder.sa_decoder"),
-    "heads": ("compress_obs_enc", "decoder.output_layers", "dist_predictor", "action_predictor"),
-    # everything but the goal adapter (goal_encoder + compress_goal_enc): adapter-only training
-    "backbone": ("obs_encoder", "compress_obs_enc", "decoder", "dist_predictor", "action_predictor"),
-}
 
 
 def freeze(model: nn.Module, groups: Iterable[str]) -> list[str]:
