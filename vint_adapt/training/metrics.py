@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import warnings
-
 import torch
-from torchmetrics import MeanAbsoluteError, Metric, MetricCollection, SpearmanCorrCoef
-from torchmetrics.classification import BinaryAUROC
+from torchmetrics import Metric, MetricCollection
 
 from vint_adapt.training.loss import loss_keys
 
@@ -48,7 +45,7 @@ def make_loss_metrics(prefix: str, learn_angle: bool = True) -> MetricCollection
     )
 
 
-class DistanceHeadMetrics(torch.nn.Module):
+class DistanceHeadMetrics(Metric):
     """How usable the temporal-distance head is for localisation, over a split's samples.
 
     - ``{prefix}dist_mae``: mean absolute error in frames against the label, positives only (the goal is
@@ -56,37 +53,38 @@ class DistanceHeadMetrics(torch.nn.Module):
     - ``{prefix}dist_spearman``: their rank correlation (1: nearer goals always predicted nearer);
     - ``{prefix}dist_negative_auc``: the probability that a negative goal (a random frame of the split) is
       predicted farther than a positive one (0.5: the head cannot tell them apart).
+
+    The predictions are gathered once (one synchronisation under DDP, whatever each process saw) and the
+    three figures computed from them, so no process waits on a collective another one skips.
     """
 
-    def __init__(self, prefix: str) -> None:
-        super().__init__()
+    full_state_update = False
+    higher_is_better = None
+
+    def __init__(self, prefix: str, **kwargs) -> None:
+        super().__init__(**kwargs)
         self.prefix = prefix
-        with warnings.catch_warnings():  # it keeps every prediction: a few thousand per validation here
-            warnings.filterwarnings("ignore", message=".*will save all targets and predictions")
-            self.mae, self.spearman, self.auc = MeanAbsoluteError(), SpearmanCorrCoef(), BinaryAUROC()
-        self.positives = self.negatives = 0
+        for name in ("predicted", "label", "negative"):
+            self.add_state(name, default=[], dist_reduce_fx="cat")
 
     def update(self, predicted: torch.Tensor, label: torch.Tensor, negative: torch.Tensor) -> None:
         """Add a batch: predicted and labelled distances ``[B]``, and which goals were negatives ``[B]``."""
-        predicted, label, negative = predicted.detach().float().reshape(-1), label.float().reshape(-1), negative.bool()
-        positive = ~negative
-        if positive.any():
-            self.mae.update(predicted[positive], label[positive])
-            self.spearman.update(predicted[positive], label[positive])
-        self.auc.update(predicted, negative.long())
-        self.positives += int(positive.sum())
-        self.negatives += int(negative.sum())
+        self.predicted.append(predicted.detach().float().reshape(-1))
+        self.label.append(label.detach().float().reshape(-1))
+        self.negative.append(negative.detach().reshape(-1).float())
 
     def compute(self) -> dict[str, torch.Tensor]:
         """The three figures (NaN where the samples seen cannot give one: no positives, or one class only)."""
-        nan = torch.tensor(float("nan"))
-        out = {"dist_mae": self.mae.compute() if self.positives else nan,
-               "dist_spearman": self.spearman.compute() if self.positives > 1 else nan,
-               "dist_negative_auc": self.auc.compute() if self.positives and self.negatives else nan}
-        return {f"{self.prefix}{key}": value for key, value in out.items()}
+        from torchmetrics.functional import spearman_corrcoef
+        from torchmetrics.functional.classification import binary_auroc
+        from torchmetrics.utilities import dim_zero_cat
 
-    def reset(self) -> None:
-        """Forget every batch (at the start of each validation)."""
-        for metric in (self.mae, self.spearman, self.auc):
-            metric.reset()
-        self.positives = self.negatives = 0
+        predicted, label = dim_zero_cat(self.predicted), dim_zero_cat(self.label)
+        negative = dim_zero_cat(self.negative).bool()
+        positive = ~negative
+        nan = torch.tensor(float("nan"))
+        count = int(positive.sum())
+        out = {"dist_mae": (predicted[positive] - label[positive]).abs().mean() if count else nan,
+               "dist_spearman": spearman_corrcoef(predicted[positive], label[positive]) if count > 1 else nan,
+               "dist_negative_auc": binary_auroc(predicted, negative.long()) if 0 < count < len(negative) else nan}
+        return {f"{self.prefix}{key}": value for key, value in out.items()}
