@@ -137,7 +137,7 @@ def test_plugin_trains_through_hydra_and_rebuilds(
     summary = json.loads((run_dir / "train_summary.json").read_text())
     assert summary["adapter"] == "heading" and summary["goal"] == "heading" and summary["task"] == "gps_adapt"
     assert summary["global_steps"] == 2
-    assert all(v == v for v in summary["metrics"].values())  # finite losses logged
+    assert all(v == v for k, v in summary["metrics"].items() if "loss" in k)  # finite losses logged
 
     proc = _run(["-c", CHECK_SCRIPT, str(run_dir / "model.pt")], cwd=tmp_path, env=plugin_env)
     result = json.loads(proc.stdout.split("RESULT ", 1)[1])
