@@ -131,6 +131,7 @@ def test_localization_follows_a_drive_and_planning_follows_the_map() -> None:
     assert result["within_10m"] == 1.0 and result["median_error_m"] <= 8.0
     assert all(0 <= topomap.pose[n, 0] - x <= 8.0 for n, x in
                zip(result["trace"]["node"], drive.position[result["trace"]["frame"], 0]))
-    path = plan(topomap, 0, len(topomap) - 1)
-    assert path == list(range(len(topomap))) and plan(topomap, len(topomap) - 1, 0) is None
+    graph = topomap.graph()
+    path = plan(graph, 0, len(topomap) - 1)
+    assert path == list(range(len(topomap))) and plan(graph, len(topomap) - 1, 0) is None
     assert next_subgoal(path, distance_to_closest=5.0) == 0 and next_subgoal(path, distance_to_closest=1.0) == 1

@@ -40,15 +40,15 @@ def _plain(value: Any) -> Any:
 
 def make_record(config: Mapping[str, Any], summary: Mapping[str, Any], run_dir: str | Path) -> dict[str, Any]:
     """The flat record of a finished job: ``config`` (resolved, plain containers) and its ``summary``."""
+    kind = config.get("task", {}).get("kind")
     evaluation = dict(summary.get("evaluation") or {})
-    train = {key: value for key, value in summary.items() if key != "evaluation"}
     record: dict[str, Any] = {"run.record_version": RECORD_VERSION, "run.dir": portable_path(str(Path(run_dir).resolve())),
-                              "run.kind": config.get("task", {}).get("kind")}
+                              "run.kind": kind}
     record.update(flatten(config, "config."))
-    if config.get("task", {}).get("kind") == "train":
-        record.update(flatten(train, "train."))
+    if kind == "train":
+        record.update(flatten({key: value for key, value in summary.items() if key != "evaluation"}, "train."))
     record.update(flatten({k: v for k, v in evaluation.items() if not isinstance(v, (dict, list))}, "eval."))
-    model = _training_record_of(evaluation.get("checkpoint")) if config.get("task", {}).get("kind") == "evaluate" else None
+    model = _training_record_of(evaluation.get("checkpoint")) if kind == "evaluate" else None
     if model is not None:
         record.update({f"model.{key}": value for key, value in model.items()})
     return record

@@ -37,7 +37,8 @@ class Localizer:
 
         self.model = model.eval()
         self.topomap, self.radius, self.batch_size = topomap, int(radius), int(batch_size)
-        self.graph = topomap.graph().to_undirected(as_view=True)  # hops either way: the map may run backwards
+        self.graph = topomap.graph()  # for planning
+        self.hops = self.graph.to_undirected(as_view=True)  # candidates within hops either way
         self.node_images = normalize_frames(torch.from_numpy(topomap.images).permute(0, 3, 1, 2).contiguous())
 
     def candidates(self, around: int | None) -> np.ndarray:
@@ -46,7 +47,7 @@ class Localizer:
 
         if around is None:
             return np.arange(len(self.topomap))
-        near = nx.single_source_shortest_path_length(self.graph, around, cutoff=self.radius)
+        near = nx.single_source_shortest_path_length(self.hops, around, cutoff=self.radius)
         return np.array(sorted(near))
 
     @torch.no_grad()
@@ -67,12 +68,13 @@ class Localizer:
         return Localization(int(nodes[best]), float(distances[best]), nodes, distances)
 
 
-def plan(topomap: TopoMap, start: int, goal: int) -> list[int] | None:
-    """The shortest path of nodes from ``start`` to ``goal`` (edge weights in frames), or None if unreachable."""
+def plan(graph: Any, start: int, goal: int) -> list[int] | None:
+    """The shortest path of nodes from ``start`` to ``goal`` in a map's ``networkx.DiGraph`` (``TopoMap.graph()``,
+    built once, e.g. ``Localizer.graph``; edge weights in frames), or None if unreachable."""
     import networkx as nx
 
     try:
-        return nx.shortest_path(topomap.graph(), start, goal, weight="weight")
+        return nx.shortest_path(graph, start, goal, weight="weight")
     except nx.NetworkXNoPath:
         return None
 

@@ -103,10 +103,11 @@ def map_nodes(trajectories: Sequence[Trajectory], node_every: int = 8, context_s
 def add_shortcuts(topomap: TopoMap, distance: DistanceFn, threshold: float, batch_size: int = 256) -> int:
     """Add a shortcut edge for every ordered pair of nodes not yet joined whose predicted distance is below
     ``threshold`` frames (weight: the prediction). Returns how many were added."""
-    linked = {(i, j) for i, j, *_ in topomap.edges}
-    sources, targets = np.nonzero(~np.eye(len(topomap), dtype=bool))
-    keep = np.array([(i, j) not in linked for i, j in zip(sources, targets)], dtype=bool)
-    sources, targets = sources[keep], targets[keep]
+    unlinked = ~np.eye(len(topomap), dtype=bool)  # ordered pairs of distinct nodes not joined yet
+    if topomap.edges:
+        joined = np.array([(i, j) for i, j, *_ in topomap.edges])
+        unlinked[joined[:, 0], joined[:, 1]] = False
+    sources, targets = np.nonzero(unlinked)
     added = 0
     for start in range(0, len(sources), batch_size):
         s, t = sources[start:start + batch_size], targets[start:start + batch_size]
