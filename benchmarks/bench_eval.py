@@ -28,7 +28,7 @@ from common import device_name, interleaved_medians, load_average  # noqa: E402
 from vint_adapt.evaluation.controller import WaypointController  # noqa: E402
 from vint_adapt.evaluation.runner import (  # noqa: E402
     DATA_FPS,
-    EvalSettings,
+    EvalConfig,
     ModelPolicy,
     OraclePolicy,
     episode_route,
@@ -43,7 +43,7 @@ from vint_adapt.training.build import build_goal_encoder  # noqa: E402
 def make_runner(town: str, policy, steps: int, seed: int = 1000):
     """A callable driving ``steps`` policy steps of one episode (restarting the same episode each call)."""
     config = load_town_config(town)
-    settings = EvalSettings(route_length=400.0, stop_on_failure=False, pictures=False)
+    settings = EvalConfig(route_length=400.0, stop_on_failure=False, pictures=False)
     env = make_env(config, settings)
     controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
     route = episode_route(env.town, seed, settings.route_length)

@@ -22,7 +22,8 @@ import pytest
 import torch
 from torch.utils.data import DataLoader, Subset
 
-from vint_adapt.data import ViNTDataset
+from vint_adapt.config import OptimConfig
+from vint_adapt.data import SamplingConfig, ViNTDataset
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.data.transforms import normalize_frames
 from vint_adapt.evaluation.goals import batch_goal
@@ -90,7 +91,8 @@ def case(request) -> Case:
     name = request.param
     spec = _spec_for(name)
     traj = _drive()
-    dataset = ViNTDataset([traj], spec, context_size=SMALL["context_size"], len_traj_pred=SMALL["len_traj_pred"], seed=3)
+    dataset = ViNTDataset([traj], spec, SamplingConfig(context_size=SMALL["context_size"], len_traj_pred=SMALL["len_traj_pred"]),
+                          seed=3)
     picks = np.linspace(0, len(dataset) - 1, BATCH).round().astype(int).tolist()
     batch = next(iter(DataLoader(Subset(dataset, picks), batch_size=BATCH)))
     curr, goal_time = dataset.samples[picks[0]].curr_time, dataset.samples[picks[0]].curr_time + 6
@@ -226,7 +228,7 @@ def test_trained_parts_on_a_saved_base_round_trip(
 def test_adapter_lr_moves_the_adapter_at_its_own_rate(case: Case) -> None:
     """optim.adapter_lr: AdamW's first step moves each weight by about its group's lr (sign of the gradient)."""
     model = _model(case)
-    module = ViNTModule(model, lr=1e-5, adapter_lr=1e-3, weight_decay=0.0, schedule="constant").train()
+    module = ViNTModule(model, OptimConfig(lr=1e-5, adapter_lr=1e-3, weight_decay=0.0, schedule="constant")).train()
     optimizer = module.configure_optimizers()
     assert sorted(g["lr"] for g in optimizer.param_groups) == [1e-5, 1e-3]
     before = {n: p.detach().clone() for n, p in model.named_parameters()}
@@ -238,5 +240,5 @@ def test_adapter_lr_moves_the_adapter_at_its_own_rate(case: Case) -> None:
     assert adapter and rest
     assert max(rest) <= 1.01e-5 and max(adapter) > 5e-4, (max(rest), max(adapter))
     # without adapter_lr there is one group at lr
-    plain = ViNTModule(_model(case), lr=1e-5, schedule="constant").configure_optimizers()
+    plain = ViNTModule(_model(case), OptimConfig(lr=1e-5, schedule="constant")).configure_optimizers()
     assert [g["lr"] for g in plain.param_groups] == [1e-5]

@@ -22,7 +22,7 @@ from vint_adapt.evaluation.controller import (  # noqa: E402
     pursuit_steering,
 )
 from vint_adapt.evaluation.metrics import AGGREGATES, EpisodeResult  # noqa: E402
-from vint_adapt.evaluation.runner import SUMMARY_KEYS, EvalSettings, evaluate  # noqa: E402
+from vint_adapt.evaluation.runner import SUMMARY_KEYS, EvalConfig, evaluate  # noqa: E402
 
 SHORT = dict(route_length=70.0, max_steps=60, pictures=False)
 TINY_VINT = dict(context_size=1, len_traj_pred=3, mha_num_attention_heads=2, mha_num_attention_layers=1)
@@ -68,7 +68,7 @@ def test_goal_provider_position_routing_image():
     from vint_adapt.geometry import sim_to_world, to_robot_frame
     from vint_adapt.registry import get_task
 
-    settings = EvalSettings(**SHORT)
+    settings = EvalConfig(**SHORT)
     env = make_env("test", settings)
     env.reset(seed=3, options={"route": episode_route(env.town, 3, 70.0)})
     cruise = env.config.cruise_speed
@@ -91,8 +91,8 @@ def test_goal_provider_position_routing_image():
 # --------------------------------------------------------------------------------------------- sanity policies
 @pytest.mark.parametrize("town", ["target", "test"])
 def test_oracle_scores_high_and_straight_low(town):
-    oracle = evaluate(town, "oracle", EvalSettings(episodes=3, seed=1000, **SHORT))
-    straight = evaluate(town, "straight", EvalSettings(episodes=3, seed=1000, **SHORT))
+    oracle = evaluate(town, "oracle", EvalConfig(episodes=3, seed=1000, **SHORT))
+    straight = evaluate(town, "straight", EvalConfig(episodes=3, seed=1000, **SHORT))
     assert oracle["success"] >= 0.95 and oracle["in_lane"] >= 0.9, oracle
     assert oracle["arrival_rate"] >= 2 / 3 and oracle["offroad_rate"] == 0.0
     assert straight["success"] <= oracle["success"] - 0.3, straight
@@ -104,7 +104,7 @@ def test_evaluation_is_deterministic_for_a_seed(tmp_path):
     from vint_adapt.model.vint import ViNT
     from vint_adapt.training.build import build_goal_encoder, save_model
 
-    settings = EvalSettings(episodes=2, seed=7, **SHORT)
+    settings = EvalConfig(episodes=2, seed=7, **SHORT)
     volatile = ("wall_s", "policy_ms")
     runs = [evaluate("target", "oracle", settings, tmp_path / f"oracle{k}") for k in range(2)]
     for key in AGGREGATES:
@@ -118,7 +118,7 @@ def test_evaluation_is_deterministic_for_a_seed(tmp_path):
     model.set_goal_encoder(build_goal_encoder("gps", {}, model))
     path = save_model(tmp_path / "gps.pt", model, {"name": "gps", "kwargs": {}}, task="gps_adapt", goal="position",
                       waypoint_spacing=1, metric_waypoint_spacing=2.0, fps=4.0)
-    short = EvalSettings(episodes=1, seed=7, route_length=60.0, max_steps=6, pictures=False)
+    short = EvalConfig(episodes=1, seed=7, route_length=60.0, max_steps=6, pictures=False)
     a, b = (evaluate("target", str(path), short) for _ in range(2))
     for key in (*AGGREGATES, "steps"):
         assert a[key] == b[key], key
@@ -191,7 +191,7 @@ def test_cli_evaluates_a_tiny_checkpoint(tmp_path, goal):
 
 def test_summary_schema_of_a_sanity_policy(tmp_path):
     out = tmp_path / "eval"
-    summary = evaluate("test", "oracle", EvalSettings(episodes=2, seed=5, route_length=60.0, max_steps=40), out)
+    summary = evaluate("test", "oracle", EvalConfig(episodes=2, seed=5, route_length=60.0, max_steps=40), out)
     assert set(SUMMARY_KEYS) <= set(summary)
     assert summary["policy"] == "oracle" and summary["goal"] == "route" and summary["checkpoint"] is None
     assert json.loads((out / "summary.json").read_text())["success"] == summary["success"]
@@ -220,7 +220,7 @@ def test_a_model_drives_with_the_camera_it_was_trained_with(tmp_path):
     torch.manual_seed(0)
     model = ViNT(**TINY_VINT)
     model.set_goal_encoder(build_goal_encoder("gps", {}, model))
-    short = EvalSettings(episodes=1, seed=7, route_length=60.0, max_steps=4, pictures=True)
+    short = EvalConfig(episodes=1, seed=7, route_length=60.0, max_steps=4, pictures=True)
     for camera in ("forward", None):  # None: a file from before the option (the town's own camera, top-down)
         path = save_model(tmp_path / f"{camera}.pt", model, {"name": "gps", "kwargs": {}}, task="gps_adapt",
                           goal="position", waypoint_spacing=1, metric_waypoint_spacing=2.0, fps=4.0, camera=camera)

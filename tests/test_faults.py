@@ -26,9 +26,9 @@ from tests.conftest import TINY, compose_config, run_cli
 from vint_adapt.atomic import FolderBusyError, WriteError, atomic_write, exclusive_writer, write_text
 from vint_adapt.checkpoint import CheckpointError, save_checkpoint
 from vint_adapt.config import validate
-from vint_adapt.run_folder import RunFolderError
+from vint_adapt.run_folder import RunFolderError, hold_run_dir
 from vint_adapt.sim.collect import collect_dataset
-from vint_adapt.train import resume_path, run_training
+from vint_adapt.train import _read_metrics, resume_path, run_training
 
 
 
@@ -160,6 +160,33 @@ def test_overwrite_replaces_the_whole_earlier_run(workspace: Path, finished_run:
 
 
 # ------------------------------------------------------------------------------------------------- resume
+def test_a_second_job_on_a_held_run_folder_fails_at_once_and_touches_nothing(workspace: Path, finished_run: Path,
+                                                                             tmp_path: Path) -> None:
+    """Two resumes of one run once appended to the same metrics file; now the second job is refused at once."""
+    before = _files(finished_run)
+    with exclusive_writer(finished_run):  # as the first job holds it
+        with pytest.raises(FolderBusyError, match=f"pid {os.getpid()}"):
+            with hold_run_dir(finished_run):
+                pass
+        started = time.monotonic()
+        proc = run_cli("task=scratch", *TINY, "task.resume=auto", f"paths.cache_dir={workspace / '.cache'}",
+                       f"hydra.run.dir={finished_run}", cwd=workspace, check=False)
+        assert proc.returncode != 0 and f"being written by another process (pid {os.getpid()})" in proc.stderr
+        assert time.monotonic() - started < 120  # refused before any work, not after a wait
+    assert {k: v for k, v in _files(finished_run).items() if not k.startswith((".hydra", "__main__"))} == \
+        {k: v for k, v in before.items() if not k.startswith((".hydra", "__main__"))}
+    with hold_run_dir(finished_run):  # released with its holder
+        pass
+
+
+def test_a_metrics_file_written_by_two_processes_is_read_without_its_bad_rows_and_kept(tmp_path: Path) -> None:
+    path = tmp_path / "metrics.csv"
+    path.write_text("epoch,step,train/total_loss_step\n0,9,0.5\n,19,,0.3,0.2\n0,29,0.4\n")
+    rows = _read_metrics(path)
+    assert [row["step"] for row in rows] == ["9", "29"]
+    assert (tmp_path / "metrics.csv.malformed").read_text() == path.read_text()
+
+
 def test_a_damaged_last_checkpoint_is_refused_naming_it_and_a_good_one(workspace: Path, finished_run: Path,
                                                                          tmp_path: Path) -> None:
     run_dir = tmp_path / "damaged"

@@ -11,7 +11,7 @@ import pytest
 
 from vint_adapt.evaluation.controller import ControllerConfig, WaypointController
 from vint_adapt.evaluation.goals import GoalProvider
-from vint_adapt.evaluation.runner import EvalSettings, episode_route, evaluate, make_env
+from vint_adapt.evaluation.runner import EvalConfig, episode_route, evaluate, make_env
 from vint_adapt.registry import get_task
 from vint_adapt.sim.autopilot import curve_speed, route_pace
 from vint_adapt.sim.route import ROAD_PIECES
@@ -19,7 +19,7 @@ from vint_adapt.sim.route import ROAD_PIECES
 
 @pytest.fixture(scope="module")
 def env():
-    env = make_env("val", EvalSettings(episodes=1, pictures=False))
+    env = make_env("val", EvalConfig(episodes=1, pictures=False))
     env.reset(seed=4, options={"route": episode_route(env.town, 4, 300.0)})
     return env
 
@@ -62,7 +62,7 @@ def test_route_pace_goal_is_nearer_where_the_road_turns(env):
 
 
 def test_autopilot_reference_keeps_its_lane():
-    summary = evaluate("val", "autopilot", EvalSettings(episodes=3, seed=1000, pictures=False))
+    summary = evaluate("val", "autopilot", EvalConfig(episodes=3, seed=1000, pictures=False))
     assert summary["policy"] == "autopilot" and summary["lane_kept_rate"] == 1.0
     assert summary["in_lane"] > 0.99 and summary["offset_abs_p95"] < 0.3
     assert summary["junction_speed_mean"] < summary["straight_speed_mean"]  # it slows into turns

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from vint_adapt.evaluation.metrics import LANE_KEYS, lane_statistics
-from vint_adapt.evaluation.runner import EvalSettings, evaluate, read_lane_samples
+from vint_adapt.evaluation.runner import EvalConfig, evaluate, read_lane_samples
 from vint_adapt.sim.route import ROAD_PIECES, Route
 from vint_adapt.sim.towns import get_town, load_town_config
 
@@ -59,7 +59,7 @@ def test_route_pieces_follow_the_lanes():
 
 
 def test_evaluation_reports_where_the_lane_is_lost(tmp_path):
-    settings = EvalSettings(episodes=3, seed=1000, pictures=False)
+    settings = EvalConfig(episodes=3, seed=1000, pictures=False)
     oracle = evaluate("test", "oracle", settings, tmp_path / "oracle")
     straight = evaluate("test", "straight", settings, tmp_path / "straight")
     assert oracle["lane_kept_rate"] == 1.0 and oracle["offset_abs_p95"] < 0.4
@@ -85,7 +85,7 @@ def test_evaluation_reports_where_the_lane_is_lost(tmp_path):
 def test_lateral_offset_picture(tmp_path):
     from vint_adapt.evaluation.pictures import main
 
-    settings = EvalSettings(episodes=1, seed=1001, pictures=False, route_length=60.0)
+    settings = EvalConfig(episodes=1, seed=1001, pictures=False, route_length=60.0)
     for policy in ("oracle", "straight"):
         evaluate("test", policy, settings, tmp_path / policy)
     out = tmp_path / "offsets.png"

@@ -15,6 +15,7 @@ from torch import nn
 
 from vint_adapt import ViNT
 from vint_adapt.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from vint_adapt.model.fast import FastConv2dStaticSamePadding, optimize_for_speed
 from vint_adapt.lora import (
     DEFAULT_TARGETS,
     LoraSettings,
@@ -347,6 +348,28 @@ def test_conv_lora(tmp_path, inputs, base_outputs) -> None:
     # relative at the outputs (in float64 the two agree to ~1e-12)
     for x, y in zip(run(merged, inputs), adapted):
         torch.testing.assert_close(x, y, rtol=2e-2, atol=2e-2 * y.abs().max().item())
+
+
+def test_conv_lora_on_the_fast_kernels(inputs) -> None:
+    """LoRA sees the same modules whether or not the fast kernels were swapped in first (one surgery mechanism):
+    the adapted convs take LoRA's class, the others stay fast, and the outputs equal the plain model's."""
+    plain = apply_lora(small_vint(), rank=RANK, conv=True, verbose=False)
+    fast = apply_lora(optimize_for_speed(small_vint()), rank=RANK, conv=True, verbose=False)
+    assert lora_layer_names(fast) == lora_layer_names(plain)
+    assert trainable_parameters(fast)[0] == trainable_parameters(plain)[0]
+    randomise_lora_b(plain, pattern=r"_encoder\.")
+    fast.load_state_dict(plain.state_dict())  # the same adapter values (peft draws lora_A from the global RNG)
+    encoder = fast.get_base_model().obs_encoder
+    assert isinstance(encoder._blocks[0]._depthwise_conv, FastConv2dStaticSamePadding)  # never adapted: still fast
+    assert not isinstance(encoder._conv_stem.get_base_layer(), FastConv2dStaticSamePadding)
+    # as close as the fast kernels alone are to the plain ones (the anchor-filled encoders amplify float32
+    # rounding to ~1e-3 relative at the outputs), far closer than what the adapters change
+    adapted = run(plain, inputs)
+    assert max_diff(adapted, run(small_vint(), inputs)) > 1.0
+    for x, y in zip(run(fast, inputs), adapted):
+        torch.testing.assert_close(x, y, rtol=1e-2, atol=1e-2 * y.abs().max().item())
+    merged = merge_lora(fast)
+    assert type(merged.obs_encoder._conv_stem) is Conv2dStaticSamePadding
 
 
 def test_modules_to_save_for_new_goal_adapter(tmp_path, inputs) -> None:

@@ -28,7 +28,7 @@ CORE = ("vint_adapt", "adapters", "tasks", "conf")
 CHECK_SCRIPT = r"""
 import json, sys
 import numpy as np, torch
-from vint_adapt.data import ViNTDataset
+from vint_adapt.data import SamplingConfig, ViNTDataset
 from vint_adapt.data.sampling import sample_rng
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.registry import available_adapters, available_tasks, get_task
@@ -50,7 +50,7 @@ steps = 0.25 * np.stack([np.cos(heading), np.sin(heading)], axis=1)
 traj = Trajectory("arc", np.zeros((40, 4, 5, 3), np.uint8), np.vstack([[0, 0], np.cumsum(steps[:-1], 0)]),
                   heading, metric_waypoint_spacing=0.25, fps=4.0)
 task = get_task("heading")()
-dataset = ViNTDataset([traj], task, context_size=1, len_traj_pred=3, waypoint_spacing=2, seed=5)
+dataset = ViNTDataset([traj], task, SamplingConfig(context_size=1, len_traj_pred=3, waypoint_spacing=2), seed=5)
 errors = []
 for index in range(len(dataset)):
     sample = dataset.samples[index]

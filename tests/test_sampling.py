@@ -95,7 +95,7 @@ def _coded_trajectory(traj_id: int, num_frames: int) -> Trajectory:
 @pytest.fixture
 def image_dataset():
     trajs = [_coded_trajectory(0, 40), _coded_trajectory(1, 30)]
-    return ViNTDataset(trajs, get_task("image")(), context_size=5, len_traj_pred=5, end_slack=3, seed=7)
+    return ViNTDataset(trajs, get_task("image")(), SamplingConfig(context_size=5, len_traj_pred=5, end_slack=3), seed=7)
 
 
 def test_dataset_item_shapes_and_dtypes(image_dataset):
@@ -144,7 +144,7 @@ def test_dataset_determinism_and_epochs(image_dataset):
     image_dataset.set_epoch(0)
     assert all(torch.equal(a["dist_label"], image_dataset[i]["dist_label"]) for i, a in enumerate(first))
     trajs = image_dataset.trajectories
-    reseeded = ViNTDataset(trajs, get_task("image")(), end_slack=3, seed=8)
+    reseeded = ViNTDataset(trajs, get_task("image")(), SamplingConfig(end_slack=3), seed=8)
     assert any(not torch.equal(a["dist_label"], reseeded[i]["dist_label"]) for i, a in enumerate(first))
 
 

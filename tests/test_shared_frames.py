@@ -12,7 +12,7 @@ import torch
 
 from tests.test_sampling import _coded_trajectory
 from vint_adapt import ViNT
-from vint_adapt.data import ViNTDataset
+from vint_adapt.data import SamplingConfig, ViNTDataset
 from vint_adapt.data.augment import colour_augment_batch
 from vint_adapt.data.transforms import distinct_frames, normalize_frames
 from vint_adapt.registry import get_task
@@ -26,7 +26,7 @@ H, W = 64, 85
 
 def dataset(**kwargs) -> ViNTDataset:
     trajs = [_coded_trajectory(0, 40), _coded_trajectory(1, 30), _coded_trajectory(2, 25)]
-    return ViNTDataset(trajs, get_task("image")(), context_size=5, len_traj_pred=5, seed=3,
+    return ViNTDataset(trajs, get_task("image")(), SamplingConfig(context_size=5, len_traj_pred=5), seed=3,
                        frame_offsets=trajectory_offsets(trajs), **kwargs)
 
 
@@ -119,7 +119,7 @@ def test_grouped_colour_jitter_gives_a_trajectory_one_look():
 
 def test_datamodule_with_window_groups_gives_batches_of_runs_and_row_keys():
     trajs = [_coded_trajectory(0, 40), _coded_trajectory(1, 30)]
-    module = ViNTDataModule(trajs, trajs[:1], get_task("image")(), {"context_size": 5, "len_traj_pred": 5},
+    module = ViNTDataModule(trajs, trajs[:1], get_task("image")(), SamplingConfig(context_size=5, len_traj_pred=5),
                             batch_size=8, seed=1, window_group=4)
     batch = next(iter(module.train_dataloader()))
     assert batch["obs_index"].shape == (8, 6) and batch["traj_index"].shape == (8,)

@@ -220,6 +220,17 @@ def test_wrong_types_and_unknown_choices_are_clear_errors(workspace: Path) -> No
     assert "obs_encoder" in str(unknown_freeze.value)
     with pytest.raises(Exception, match="hourz"):
         compose_config("data.hourz=1")
+    # closed-set keys are Enums in the schema: composition itself refuses a value outside them, listing them
+    for override, choices in (("optim.schedule=cosin", "cosine, constant"), ("task.kind=trian", "train, collect"),
+                              ("eval.goal_pace=fast", "route, cruise"), ("policy=random", "checkpoint, oracle"),
+                              ("task.init=imagenet", "pretrained, scratch"), ("graph.distance=euclid", "model, oracle")):
+        with pytest.raises(Exception) as wrong_choice:
+            compose_config(override)
+        message = f"{wrong_choice.value} {wrong_choice.value.__cause__}"  # Hydra prints both, as here
+        assert override.split("=")[0] in message and choices in message, message
+    # and a valid one reads as its plain string
+    cfg = compose_config("optim.schedule=constant")
+    assert cfg.optim.schedule == "constant" and f"{cfg.optim.schedule}" == "constant"
     with pytest.raises(Exception) as unknown_adapter:
         build_run_model(compose_config("adapter.name=sonar", *TINY, "task.init=scratch", "paths.cache_dir=unused"))
     message = str(unknown_adapter.value)

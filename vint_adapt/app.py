@@ -25,8 +25,25 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     validate(cfg)
     out = run_dir()
     if cfg.task.kind == "collect":
-        summary = collect(cfg)
-    elif cfg.task.kind == "train":
+        summary = collect(cfg)  # the dataset folder has its own lock; the run folder holds no outputs
+    else:
+        from vint_adapt.run_folder import hold_run_dir
+
+        with hold_run_dir(out):
+            summary = run_in_folder(cfg, out)
+            write_json(out / "summary.json", summary)
+            if cfg.task.kind in ("train", "evaluate"):
+                from vint_adapt.records import write_record
+
+                write_record(out, OmegaConf.to_container(cfg, resolve=True), summary)  # the results tables read it
+        return summary
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def run_in_folder(cfg: DictConfig, out: Path) -> dict[str, Any]:
+    """A train, evaluate or topomap job in its (held) run folder; returns its summary."""
+    if cfg.task.kind == "train":
         from vint_adapt.train import run_training
 
         summary = run_training(cfg, out)
@@ -42,11 +59,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             summary = topomap_from_config(cfg, out)
         else:
             summary = {"evaluation": evaluate(cfg, checkpoint=cfg.checkpoint)}
-    write_json(out / "summary.json", summary)
-    if cfg.task.kind in ("train", "evaluate"):
-        from vint_adapt.records import write_record
-
-        write_record(out, OmegaConf.to_container(cfg, resolve=True), summary)  # the results tables read this
     return summary
 
 

@@ -9,18 +9,57 @@ from __future__ import annotations
 import math
 import tempfile
 from dataclasses import MISSING, dataclass, field, fields
+from enum import StrEnum
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
-from vint_adapt.model.config import FREEZE_GROUPS, ViNTConfig
+from vint_adapt.data.sampling import GoalSampling
+from vint_adapt.evaluation.settings import EvalConfig
+from vint_adapt.model.config import FREEZE_GROUPS, IMAGE_SIZE, LoraSettings, ViNTConfig
 
-TASK_KINDS = ("train", "collect", "evaluate", "topomap")
-GRAPH_DISTANCES = ("model", "oracle")
-INIT_CHOICES = ("pretrained", "scratch")
-SCHEDULES = ("cosine", "constant")
-POLICIES = ("checkpoint", "oracle", "straight", "autopilot")
+# The choices of the schema's closed-set keys. OmegaConf refuses any other value at composition, naming the key
+# and the choices; StrEnum members compare, hash, format and serialise as their plain strings.
+class TaskKind(StrEnum):
+    """What a job does (``task.kind``)."""
+
+    train = "train"
+    collect = "collect"
+    evaluate = "evaluate"
+    topomap = "topomap"
+
+
+class Init(StrEnum):
+    """Where a training run's weights start (``task.init``)."""
+
+    pretrained = "pretrained"
+    scratch = "scratch"
+
+
+class Schedule(StrEnum):
+    """The learning-rate schedule (``optim.schedule``): warmup then cosine decay, or constant."""
+
+    cosine = "cosine"
+    constant = "constant"
+
+
+class PolicyKind(StrEnum):
+    """What ``task=evaluate`` drives (``policy``): a model, or a reference policy."""
+
+    checkpoint = "checkpoint"
+    oracle = "oracle"
+    straight = "straight"
+    autopilot = "autopilot"
+
+
+class GraphDistance(StrEnum):
+    """The temporal distance a topological map's shortcuts are judged by (``graph.distance``)."""
+
+    model = "model"
+    oracle = "oracle"
+
+
 
 
 @dataclass
@@ -42,20 +81,15 @@ class AdapterConfig:
 
 
 @dataclass
-class LoraConfig:
+class LoraConfig(LoraSettings):
     """peft LoRA on the backbone (``enabled`` by the lora_finetune recipe or ``finetune=lora``)."""
 
     enabled: bool = False
-    rank: int = 8
-    alpha: float = 16.0
-    dropout: float = 0.0
-    targets: Optional[List[str]] = None
-    conv: bool = False
 
 
 @dataclass
-class DataConfig:
-    """Which driving data to use and how ViNT samples are drawn from it."""
+class DataConfig(GoalSampling):
+    """Which driving data to use and how ViNT samples are drawn from it (the draw: :class:`GoalSampling`)."""
 
     towns: List[str] = field(default_factory=list)  # env configs to read; empty = the selected env
     root: Optional[str] = None  # an existing official-layout dataset instead of collected towns
@@ -69,13 +103,7 @@ class DataConfig:
     # observation encoder sees once per step (same loss per sample, ~2.5x fewer encodes at k=8); 1 = official
     window_group: int = 1
     num_workers: int = 0
-    waypoint_spacing: int = 1
-    min_dist_cat: int = 0
-    max_dist_cat: int = 20
-    min_action_distance: int = 0
-    max_action_distance: int = 10
-    end_slack: int = 0
-    image_size: List[int] = field(default_factory=lambda: [64, 85])
+    image_size: List[int] = field(default_factory=lambda: list(IMAGE_SIZE))
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
     skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
     colour_jitter: float = 0.0  # 0..1: random per-sample colour transform of training frames (data/augment.py)
@@ -90,7 +118,7 @@ class OptimConfig:
 
     lr: float = 5e-4
     weight_decay: float = 0.01
-    schedule: str = "cosine"
+    schedule: Schedule = Schedule.cosine
     warmup_epochs: float = 4.0
     min_lr_ratio: float = 0.0
     # peak lr of the goal adapter (goal_encoder + compress_goal_enc) when it differs from lr: a freshly
@@ -112,43 +140,15 @@ class TaskConfig:
     # results tables read them from each run's record.json, never guess them from the other settings
     family: Optional[str] = None
     label: Optional[str] = None
-    kind: str = "train"
+    kind: TaskKind = TaskKind.train
     goal: str = "position"  # task-spec registry name: image | position | routing | your own
-    init: str = "pretrained"
+    init: Init = Init.pretrained
     freeze: List[str] = field(default_factory=list)
     auto_pretrain: bool = True  # make the pretrain backbone on demand when none is configured (nor shipped)
     pretrain_recipe: str = "pretrain"  # the recipe (conf/task/) such an on-demand pretraining runs
     evaluate_after: bool = True
     resume: Optional[str] = None  # a Lightning .ckpt to resume from, or "auto" (last.ckpt of this run dir)
     overwrite: bool = False  # a run folder that holds a run: delete its outputs and start again (else refused)
-
-
-@dataclass
-class EvalConfig:
-    """Closed-loop evaluation."""
-
-    episodes: int = 5
-    seed: int = 1000  # episode i uses seed + i (route, start, traffic): models are compared on the same episodes
-    max_steps: int = 240  # policy steps (4 Hz) before a time-out
-    route_length: float = 150.0  # [m] routes are the first lanes of a random route reaching this length
-    pictures: bool = True  # rollout.png, frames.png / frames.gif in the eval directory
-    # the town of the evaluation after training (null = the training env); task=evaluate uses env=. The
-    # validation town by default: settings are chosen there, and a final model meets `test` once, on purpose
-    # (task=evaluate env=test, or eval.env=test)
-    env: Optional[str] = "val"
-    traffic: bool = True
-    stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
-    goal_horizon_s: float = 1.5  # goal = the route point this many seconds ahead, at eval.goal_pace
-    # route: at the autopilot's speed plan, slower into turns (how training goals were drawn); cruise: at cruise speed
-    goal_pace: str = "route"
-    oracle_horizon: int = 5  # waypoints given by policy=oracle / straight
-    strip_frames: int = 16  # frames in frames.png / frames.gif (first episode)
-    lookahead_min: float = 3.0  # pure pursuit look-ahead [m] = max(lookahead_min, lookahead_time * speed)
-    lookahead_time: float = 0.5  # [s]
-    speed_gain: float = 1.5  # cruise-speed loop gain [1/s]
-    max_lateral_accel: Optional[float] = None  # speed cap in turns [m/s^2]; null = the town's
-    min_speed: float = 2.0  # [m/s] floor of the turn speed cap
-    speed_from_waypoints: bool = False  # drive at the speed the waypoints' spacing says (else cruise speed)
 
 
 @dataclass
@@ -191,7 +191,7 @@ class GraphConfig:
     node_every: int = 8  # frames between nodes along a traversal (2 s at 4 Hz, ~16 m at cruise speed)
     shortcut_threshold: float = 4.0  # [frames] a predicted distance below this adds a shortcut edge
     # model: ViNT's distance head (checkpoint=, image goals); oracle: the recorded poses (privileged, a reference)
-    distance: str = "model"
+    distance: GraphDistance = GraphDistance.model
 
 
 @dataclass
@@ -218,7 +218,7 @@ class Config:
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
-    policy: str = "checkpoint"  # task=evaluate: checkpoint | oracle | straight | autopilot
+    policy: PolicyKind = PolicyKind.checkpoint  # task=evaluate: a model (checkpoint=...) or a reference policy
     seed: int = 0
 
 
@@ -340,17 +340,10 @@ def check_writable(path: str | Path, key: str) -> None:
 def validate(cfg: Any) -> None:
     """Check, before any work starts, what the schema types cannot express: choices, bounds, unknown keys,
     and that the shared cache can be written."""
-    from vint_adapt.evaluation.goals import GOAL_PACES
     from vint_adapt.sim.towns import CAMERAS
 
-    check_choice(cfg.task.kind, TASK_KINDS, "task.kind")
-    check_choice(cfg.task.init, INIT_CHOICES, "task.init")
-    check_choice(cfg.optim.schedule, SCHEDULES, "optim.schedule")
-    check_choice(cfg.policy, POLICIES, "policy")
-    check_choice(cfg.graph.distance, GRAPH_DISTANCES, "graph.distance")
     if cfg.data.camera is not None:
         check_choice(cfg.data.camera, CAMERAS, "data.camera")
-    check_choice(cfg.eval.goal_pace, GOAL_PACES, "eval.goal_pace")
     for item in cfg.task.freeze:
         check_choice(item, tuple(FREEZE_GROUPS), "task.freeze")
     if cfg.data.hours is not None and cfg.data.fraction is not None:

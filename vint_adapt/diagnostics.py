@@ -107,13 +107,14 @@ def split_batches(root: str, split: str, goal: str, context_size: int, len_traj_
 
     from vint_adapt.data import ViNTDataset
     from vint_adapt.data.format import load_dataset
+    from vint_adapt.data.sampling import SamplingConfig
     from vint_adapt.registry import get_task
 
     trajectories = load_dataset(root, split)
     if not trajectories:
         raise ValueError(f"{root}: split '{split}' has no trajectories")
-    dataset = ViNTDataset(trajectories, get_task(goal)(), context_size=context_size, len_traj_pred=len_traj_pred,
-                          seed=seed)
+    sampling = SamplingConfig(context_size=context_size, len_traj_pred=len_traj_pred)
+    dataset = ViNTDataset(trajectories, get_task(goal)(), sampling, seed=seed)
     return list(DataLoader(dataset, batch_size=batch_size, shuffle=False))
 
 

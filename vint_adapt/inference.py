@@ -27,6 +27,7 @@ import torch
 from torch import nn
 
 from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.model.config import IMAGE_SIZE
 from vint_adapt.model.fast import enable_inference_paths, optimize_for_speed
 
 
@@ -233,8 +234,8 @@ def export_torchscript(
     if example_inputs is None:
         device = next(model.parameters()).device
         example_inputs = (
-            torch.zeros(1, 3 * (model.context_size + 1), 64, 85, device=device),
-            torch.zeros(1, 3, 64, 85, device=device),
+            torch.zeros(1, 3 * (model.context_size + 1), *IMAGE_SIZE, device=device),
+            torch.zeros(1, 3, *IMAGE_SIZE, device=device),
         )
     import warnings
 

@@ -68,7 +68,7 @@ import hashlib
 import logging
 import os
 import re
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -83,44 +83,14 @@ from peft.utils.other import AuxiliaryTrainingWrapper
 from torch import nn
 
 from vint_adapt.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from vint_adapt.model.config import DEFAULT_TARGETS, TARGET_GROUPS, LoraSettings
+from vint_adapt.model.surgery import swap_class
 
 ADAPTER_KIND = "lora_adapter"
 
-_BLOCK_CONVS = r"_blocks\.\d+\.(?:_expand_conv|_project_conv|_se_reduce|_se_expand)"
-TARGET_GROUPS: dict[str, str] = {
-    "attention": r"decoder\.sa_decoder\.layers\.\d+\.self_attn",
-    "feedforward": r"decoder\.sa_decoder\.layers\.\d+\.linear[12]",
-    "compress": r"compress_(?:obs|goal)_enc",
-    "mlp": r"decoder\.output_layers\.\d+",
-    "predictors": r"(?:dist|action)_predictor\.0",
-    "conv": rf"(?:obs|goal)_encoder\.(?:_conv_stem|_conv_head|{_BLOCK_CONVS})",
-}
-"""Named target groups: regexes ``re.fullmatch``-ed against ``ViNT.named_modules()`` names."""
-
-DEFAULT_TARGETS: tuple[str, ...] = ("attention", "feedforward", "compress", "mlp")
 EXCLUDED_PREFIX = "decoder.sa_layer"  # the unused template layer: never adapted
 
 log = logging.getLogger(__name__)
-
-
-@dataclass
-class LoraSettings:
-    """LoRA hyper-parameters (a Hydra structured-config node): ``apply_lora(model, **asdict(settings))``.
-
-    ``targets``: group names of :data:`TARGET_GROUPS` and/or module-name regexes (``re.fullmatch``).
-    ``conv``: also adapt the EfficientNet convolutions (the ``conv`` group).
-    ``modules_to_save``: exact module names trained in full and saved with the adapter (e.g. a new goal
-    adapter: ``["goal_encoder", "compress_goal_enc"]``).
-    ``dropout`` acts on the Linear / conv adapters; peft's attention adapter is applied as a merged weight,
-    so it has no input dropout.
-    """
-
-    rank: int = 8
-    alpha: float = 16.0
-    dropout: float = 0.0
-    targets: list[str] = field(default_factory=lambda: list(DEFAULT_TARGETS))
-    conv: bool = False
-    modules_to_save: list[str] = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -209,12 +179,6 @@ _RESTORE_CLASS: dict[type, type] = {
     StaticSamePadConv2d: Conv2dStaticSamePadding,
     **{frozen: plain for plain, frozen in _FROZEN_BN.items()},
 }
-
-
-def _swap_class(module: nn.Module, cls: type) -> None:
-    """Switch ``module``'s class in place: the swapped classes hold exactly the same state as the originals,
-    so parameters, buffers, their identities and the state_dict keys are untouched."""
-    module.__class__ = cls
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -365,12 +329,12 @@ def apply_lora(
             )
     param_order = {n: list(m._parameters) for n, m in model.named_modules()}
 
-    for name in names:
-        if type(named[name]) is Conv2dStaticSamePadding:
-            _swap_class(named[name], StaticSamePadConv2d)
+    for name in names:  # plain or fast (vint_adapt.model.fast) alike: peft needs the ordinary constructor
+        if isinstance(named[name], Conv2dStaticSamePadding):
+            swap_class(named[name], StaticSamePadConv2d)
     for name, module in named.items():
         if type(module) in _FROZEN_BN and module.track_running_stats and not _under(name, settings.modules_to_save):
-            _swap_class(module, _FROZEN_BN[type(module)])
+            swap_class(module, _FROZEN_BN[type(module)])
 
     config = LoraConfig(
         r=settings.rank,
@@ -529,7 +493,7 @@ def merge_lora(model: PeftModel) -> nn.Module:
     plain = model.merge_and_unload()
     for name, module in plain.named_modules():
         if type(module) in _RESTORE_CLASS:
-            _swap_class(module, _RESTORE_CLASS[type(module)])
+            swap_class(module, _RESTORE_CLASS[type(module)])
         if isinstance(module, nn.TransformerEncoderLayer) and hasattr(module, "_lora_fastpath_flag"):
             module.activation_relu_or_gelu = module._lora_fastpath_flag
             del module._lora_fastpath_flag

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import shutil
 from pathlib import Path
+from typing import Iterator
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +60,31 @@ def claim_run_dir(run_dir: str | Path, resume: str | None = None, overwrite: boo
         f"{run_dir} already holds a run ({', '.join(found)}) and would be overwritten. Either continue it with "
         f"task.resume=auto (needs its {LAST_CHECKPOINT}), write the new run elsewhere with hydra.run.dir=<new folder>, "
         f"or replace it with task.overwrite=true (deletes the earlier run's outputs)")
+
+
+# where a launcher (Lightning DDP, torchrun, SLURM) puts a process's rank; absent = a single process, rank 0
+_RANK_VARIABLES = ("RANK", "LOCAL_RANK", "SLURM_PROCID")
+
+
+def is_rank_zero() -> bool:
+    """Whether this process is rank 0 of its job (the one that owns the run folder), read from the launcher's
+    environment as Lightning does, without importing it."""
+    return all(int(os.environ.get(name, 0) or 0) == 0 for name in _RANK_VARIABLES)
+
+
+@contextlib.contextmanager
+def hold_run_dir(run_dir: str | Path) -> Iterator[None]:
+    """Hold ``run_dir`` for one job: a second job on the same folder (a second resume of a run still going, a
+    duplicated command) fails at once with :class:`~vint_adapt.atomic.FolderBusyError` naming the holder's pid,
+    instead of both appending to one metrics file and racing on its checkpoints. Rank 0 holds it; the other
+    ranks of a DDP job work in the folder rank 0 holds. The kernel frees the lock when the holder dies."""
+    from vint_adapt.atomic import exclusive_writer
+
+    if not is_rank_zero():
+        yield
+        return
+    with exclusive_writer(run_dir, timeout=0):
+        yield
 
 
 def _remove(run_dir: Path, names: list[str]) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -113,20 +114,19 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
         if missing or unexpected:
             log.warning("loading %s: missing keys %s, unexpected keys %s", base, missing, unexpected)
     freeze(model, cfg.task.freeze)
-    if cfg.backbone.fast and not (cfg.lora.enabled and cfg.lora.conv):
+    if cfg.backbone.fast:
         from vint_adapt.model.fast import optimize_for_speed
 
-        optimize_for_speed(model)  # same keys and outputs; LoRA on convs needs the original conv classes
+        optimize_for_speed(model)  # same keys and outputs; LoRA swaps the convs it adapts to its own class
     trainable: torch.nn.Module = model
     if cfg.lora.enabled:
         from vint_adapt.lora import apply_lora
 
-        trainable = apply_lora(
-            model, rank=cfg.lora.rank, alpha=cfg.lora.alpha, dropout=cfg.lora.dropout,
-            targets=list(cfg.lora.targets) if cfg.lora.targets else None, conv=cfg.lora.conv,
-            # a new goal adapter always trains in full
-            modules_to_save=list(GOAL_ADAPTER_MODULES) if new_adapter else None,
-        )
+        settings = OmegaConf.to_container(cfg.lora, resolve=True)
+        settings.pop("enabled")
+        if new_adapter:  # a new goal adapter always trains in full
+            settings["modules_to_save"] = [*settings["modules_to_save"], *GOAL_ADAPTER_MODULES]
+        trainable = apply_lora(model, **settings)
     return trainable, model, spec, base
 
 
@@ -220,12 +220,22 @@ def restore_kept_metrics(run_dir: Path) -> None:
 
 
 def _read_metrics(path: Path) -> list[dict[str, str]]:
+    """The rows of a metrics CSV. Rows with more fields than the header (two processes once appended to one
+    file) are left out with a warning; the file itself is kept beside as ``<name>.malformed``, losing nothing."""
     import csv
 
     if not path.is_file():
         return []
     with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+        rows = list(csv.DictReader(fh))
+    good = [row for row in rows if None not in row]
+    if len(good) < len(rows):
+        kept = path.with_name(path.name + ".malformed")
+        shutil.copy2(path, kept)
+        log.warning("%s: %d of %d rows have more fields than its header (written by two processes?); they are "
+                    "left out of the merged metrics, and the file is kept as %s", path, len(rows) - len(good),
+                    len(rows), kept)
+    return good
 
 
 def _merge_metrics(old: list[dict[str, str]], new: list[dict[str, str]]) -> list[dict[str, str]]:
@@ -277,21 +287,16 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     task = get_task(cfg.task.goal)()
     trainable, model, spec, base = build_run_model(cfg)
     train, val, roots = load_run_data(cfg)
-    # the sampling settings: context and horizon from the backbone, the rest from data.*
-    sampling = {key: cfg.data[key] for key in SamplingConfig.__dataclass_fields__ if key in cfg.data}
-    sampling.update(context_size=cfg.backbone.context_size, len_traj_pred=cfg.backbone.len_traj_pred,
-                    learn_angle=cfg.backbone.learn_angle, skip_perturbed=cfg.data.skip_perturbed)
+    sampling = SamplingConfig.from_config(cfg.data, cfg.backbone.context_size, cfg.backbone.len_traj_pred)
     features, offsets = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
-        window_group=cfg.data.window_group,
+        window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,
+        skip_perturbed=cfg.data.skip_perturbed,
     )
     module = ViNTModule(
-        trainable, learn_angle=cfg.backbone.learn_angle, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay,
-        schedule=cfg.optim.schedule, warmup_epochs=cfg.optim.warmup_epochs, min_lr_ratio=cfg.optim.min_lr_ratio,
-        seed=cfg.seed, frame_features=features, bn_calibration_batches=cfg.optim.bn_calibration_batches,
-        adapter_lr=cfg.optim.adapter_lr, colour_jitter=cfg.data.colour_jitter,
-        adapter_only_steps=cfg.optim.adapter_only_steps,
+        trainable, OmegaConf.to_object(cfg.optim), learn_angle=cfg.backbone.learn_angle, seed=cfg.seed,
+        frame_features=features, colour_jitter=cfg.data.colour_jitter,
         share_frames=cfg.data.window_group > 1 and features is None,
     )
     n_trainable, n_total = count_parameters(model)

@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import Any
 
 from vint_adapt.data.labels import action_labels
+from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.data.transforms import normalize_frames
 
-__all__ = ["Trajectory", "ViNTDataset", "action_labels", "normalize_frames"]
+__all__ = ["SamplingConfig", "Trajectory", "ViNTDataset", "action_labels", "normalize_frames"]
 
 
 def __getattr__(name: str) -> Any:

@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 
 
 class ViNTDataset(Dataset):
-    """Official ViNT samples over ``trajectories``; the ``task`` spec draws the goal and builds ``goal``.
+    """Official ViNT samples over ``trajectories``, indexed and drawn as ``sampling`` says (default: the released
+    settings); the ``task`` spec draws the goal and builds ``goal``.
 
     Items are dicts: ``obs`` uint8 ``[3(P+1), H, W]`` (context frames oldest→current, spaced by
     ``waypoint_spacing``), ``goal`` (task-defined), ``dist_label`` float32 scalar, ``actions`` float32
@@ -40,15 +41,8 @@ class ViNTDataset(Dataset):
         self,
         trajectories: Sequence[Trajectory],
         task: "TaskSpec",
+        sampling: SamplingConfig | None = None,
         *,
-        context_size: int = 5,
-        len_traj_pred: int = 5,
-        waypoint_spacing: int = 1,
-        min_dist_cat: int = 0,
-        max_dist_cat: int = 20,
-        min_action_distance: int = 0,
-        max_action_distance: int = 10,
-        end_slack: int = 0,
         learn_angle: bool = True,
         normalize: bool = True,
         seed: int = 0,
@@ -61,16 +55,7 @@ class ViNTDataset(Dataset):
         # ``traj_index``
         self.frame_offsets = None if frame_offsets is None else np.asarray(frame_offsets, dtype=np.int64)
         self.task = task
-        self.config = SamplingConfig(
-            context_size=context_size,
-            len_traj_pred=len_traj_pred,
-            waypoint_spacing=waypoint_spacing,
-            min_dist_cat=min_dist_cat,
-            max_dist_cat=max_dist_cat,
-            min_action_distance=min_action_distance,
-            max_action_distance=max_action_distance,
-            end_slack=end_slack,
-        )
+        self.config = sampling if sampling is not None else SamplingConfig()
         self.learn_angle = learn_angle
         self.normalize = normalize
         self.seed = int(seed)

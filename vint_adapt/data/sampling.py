@@ -12,22 +12,21 @@ sample is the same in any worker, in any order, and after resuming.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, fields
+from typing import Any, Sequence
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class SamplingConfig:
-    """Index and goal-sampling parameters (names and defaults of the released ``vint.yaml``).
+@dataclass  # not frozen: the data.* config schema (a Hydra structured config) inherits it
+class GoalSampling:
+    """How windows, goals and action labels are drawn from a trajectory (names and defaults of the released
+    ``vint.yaml``). Declared once: the ``data.*`` config schema inherits these fields.
 
     ``min_action_distance`` / ``max_action_distance`` are *exclusive* bounds, as in the official mask
     ``min < distance < max``: the defaults 0 and 10 mask in distances 1..9.
     """
 
-    context_size: int = 5
-    len_traj_pred: int = 5
     waypoint_spacing: int = 1
     min_dist_cat: int = 0
     max_dist_cat: int = 20
@@ -35,11 +34,26 @@ class SamplingConfig:
     max_action_distance: int = 10
     end_slack: int = 0
 
+
+@dataclass
+class SamplingConfig(GoalSampling):
+    """:class:`GoalSampling` plus the model's context length and prediction horizon: all the samples index
+    and the goal draws need."""
+
+    context_size: int = 5
+    len_traj_pred: int = 5
+
     def __post_init__(self) -> None:
         if self.waypoint_spacing < 1 or self.len_traj_pred < 1 or self.context_size < 0:
             raise ValueError("waypoint_spacing and len_traj_pred must be >= 1, context_size >= 0")
         if self.max_dist_cat < self.min_dist_cat:
             raise ValueError("max_dist_cat must be >= min_dist_cat")
+
+    @classmethod
+    def from_config(cls, data: Any, context_size: int, len_traj_pred: int) -> "SamplingConfig":
+        """From a ``data`` config node (its :class:`GoalSampling` fields) and the backbone's context and horizon."""
+        return cls(context_size=int(context_size), len_traj_pred=int(len_traj_pred),
+                   **{f.name: int(getattr(data, f.name)) for f in fields(GoalSampling)})
 
     @property
     def effective_max_dist_cat(self) -> int:

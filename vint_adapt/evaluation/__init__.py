@@ -2,6 +2,7 @@
 
 * :mod:`~vint_adapt.evaluation.runner` — episodes, policies (model / oracle / straight), :func:`evaluate`,
   :func:`evaluate_from_config` (the ``task=evaluate`` entry) and the summary schema.
+* :mod:`~vint_adapt.evaluation.settings` — :class:`EvalConfig`, the ``eval`` settings (schema and runner argument).
 * :mod:`~vint_adapt.evaluation.controller` — pure pursuit on predicted waypoints + cruise-speed control.
 * :mod:`~vint_adapt.evaluation.goals` — goals at evaluation time through ``TaskSpec.eval_goal``.
 * :mod:`~vint_adapt.evaluation.metrics` — per-episode results and torchmetrics aggregation.
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["evaluate", "evaluate_from_config", "EvalSettings", "SUMMARY_KEYS"]
+__all__ = ["evaluate", "evaluate_from_config", "EvalConfig", "SUMMARY_KEYS"]
 
 
 def __getattr__(name: str) -> Any:

@@ -23,6 +23,7 @@ Conventions (world frame, robot frame) come from :mod:`vint_adapt.geometry`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -33,12 +34,12 @@ EGO_HALF_LENGTH = 4.5 / 2  # EgoVehicle.LENGTH / 2 [m]
 
 @dataclass
 class ControllerConfig:
-    """Gains of :class:`WaypointController` (``eval.*`` config keys of the same names set them)."""
+    """Gains of :class:`WaypointController` (the ``eval`` schema inherits them: ``eval.lookahead_min`` etc.)."""
 
     lookahead_min: float = 3.0  # [m]
     lookahead_time: float = 0.5  # [s]; look-ahead = max(lookahead_min, lookahead_time * speed)
     speed_gain: float = 1.5  # [1/s]
-    max_lateral_accel: float | None = None  # [m/s^2]; None = the town's max_lateral_accel
+    max_lateral_accel: Optional[float] = None  # [m/s^2]; None = the town's max_lateral_accel
     min_speed: float = 2.0  # [m/s] floor of the curvature speed cap
     # target speed = the waypoints' own spacing / waypoint_dt (else cruise). Off: on the val town it changed
     # nothing (the curvature cap already slows a learned policy to the autopilot's junction speed, 4.3 m/s)

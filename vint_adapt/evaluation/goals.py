@@ -27,10 +27,8 @@ import torch
 from vint_adapt.geometry import sim_to_world
 from vint_adapt.sim.autopilot import route_pace
 from vint_adapt.data.transforms import normalize_frames
+from vint_adapt.evaluation.settings import GOAL_HORIZON_S, GOAL_PACES
 from vint_adapt.tasks.base import GoalContext, TaskSpec
-
-GOAL_HORIZON_S = 1.5
-GOAL_PACES = ("route", "cruise")
 
 
 def needs_goal_frame(spec: TaskSpec) -> bool:

@@ -56,8 +56,6 @@ lane figures         :data:`~vint_adapt.evaluation.metrics.LANE_KEYS`: signed / 
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import logging
 import time
 from collections import deque
@@ -69,11 +67,13 @@ import numpy as np
 import torch
 
 from vint_adapt.atomic import atomic_write, write_json
-from vint_adapt.evaluation.controller import ControllerConfig, WaypointController
-from vint_adapt.evaluation.goals import GOAL_HORIZON_S, GoalProvider
+from vint_adapt.evaluation.controller import WaypointController
+from vint_adapt.evaluation.goals import GoalProvider
+from vint_adapt.evaluation.settings import GOAL_HORIZON_S, EvalConfig
 from vint_adapt.evaluation.metrics import (LANE_KEYS, EpisodeResult, EvalMetrics, LaneSamples, lane_statistics,
                                            write_episodes_csv)
 from vint_adapt.geometry import sim_to_world, to_robot_frame
+from vint_adapt.model.config import IMAGE_SIZE
 
 log = logging.getLogger(__name__)
 
@@ -88,48 +88,6 @@ DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = 
 SIM_HZ = 20
 MODEL_FILE = "model.pt"
 LANE_FILE = "lane_samples.npz"
-
-
-# ------------------------------------------------------------------------------------------------ settings
-@dataclass
-class EvalSettings:
-    """Evaluation settings (the ``eval`` config node; see :class:`vint_adapt.config.EvalConfig`)."""
-
-    episodes: int = 5
-    seed: int = 1000
-    max_steps: int = 240
-    route_length: float = 150.0
-    pictures: bool = True
-    traffic: bool = True
-    stop_on_failure: bool = True
-    goal_horizon_s: float = GOAL_HORIZON_S
-    goal_pace: str = "route"  # GOAL_PACES: seconds at the autopilot's speed plan, or metres at cruise speed
-    oracle_horizon: int = 5  # waypoints the oracle / straight policies give (model: its len_traj_pred)
-    image_size: tuple[int, int] = (64, 85)
-    strip_frames: int = 16
-    controller: ControllerConfig = field(default_factory=ControllerConfig)
-
-    @classmethod
-    def from_config(cls, eval_cfg: Any, image_size: Any = None) -> EvalSettings:
-        """From an ``eval`` config node (missing keys keep their defaults)."""
-        def get(key: str, default: Any) -> Any:
-            value = getattr(eval_cfg, key, None) if eval_cfg is not None else None
-            return default if value is None else value
-
-        base = cls()
-        controller = ControllerConfig(**{f.name: get(f.name, getattr(base.controller, f.name))
-                                         for f in dataclasses.fields(ControllerConfig)})
-        kwargs = {f.name: get(f.name, getattr(base, f.name)) for f in dataclasses.fields(cls)
-                  if f.name not in ("controller", "image_size")}
-        size = tuple(int(v) for v in image_size) if image_size is not None else base.image_size
-        settings = cls(**kwargs, image_size=size, controller=controller)
-        settings.episodes, settings.seed, settings.max_steps = int(settings.episodes), int(settings.seed), \
-            int(settings.max_steps)
-        return settings
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly dict."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
 
 
 # ------------------------------------------------------------------------------------------------ policies
@@ -319,7 +277,7 @@ class EpisodeTrace:
     frames: list = field(default_factory=list)  # first episode: (obs uint8 [H, W, 3], waypoints [H, 2] or None)
 
 
-def run_episode(env: Any, policy: Policy, controller: WaypointController, settings: EvalSettings, index: int,
+def run_episode(env: Any, policy: Policy, controller: WaypointController, settings: EvalConfig, index: int,
                 record_frames: bool = False) -> tuple[EpisodeResult, EpisodeTrace]:
     """Drive one episode (seed ``settings.seed + index``) and measure it."""
     seed = settings.seed + index
@@ -379,27 +337,30 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
 
 
 # ------------------------------------------------------------------------------------------------ evaluate
-def make_env(town: Any, settings: EvalSettings, policy_hz: int = 4) -> Any:
+def make_env(town: Any, settings: EvalConfig, policy_hz: int = 4,
+             image_size: tuple[int, int] = IMAGE_SIZE) -> Any:
     """The evaluation env: failures and time-outs are handled by the runner, not the env."""
     from vint_adapt.sim.env import TownEnv
 
     if SIM_HZ % policy_hz:
         raise ValueError(f"policy rate {policy_hz} Hz does not divide the {SIM_HZ} Hz simulation")
-    return TownEnv(town, image_size=settings.image_size, sim_hz=SIM_HZ, policy_hz=policy_hz,
+    return TownEnv(town, image_size=tuple(image_size), sim_hz=SIM_HZ, policy_hz=policy_hz,
                    traffic=settings.traffic, max_steps=None, min_route_length=settings.route_length,
                    auto_extend_route=False, terminate_off_road=False)
 
 
-def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = None, out_dir: str | Path | None = None,
-             meta: dict[str, Any] | None = None, waypoint_spacing: int = 1) -> dict[str, Any]:
-    """Evaluate ``policy`` (a :class:`Policy`, ``"oracle"``, ``"straight"`` or a model file) in ``town``.
+def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None, out_dir: str | Path | None = None,
+             meta: dict[str, Any] | None = None, waypoint_spacing: int = 1,
+             image_size: tuple[int, int] = IMAGE_SIZE) -> dict[str, Any]:
+    """Evaluate ``policy`` (a :class:`Policy`, ``"oracle"``, ``"straight"`` or a model file) in ``town``, with
+    camera frames of ``image_size`` (height, width).
 
     ``town`` is anything :func:`vint_adapt.sim.towns.resolve_town_config` takes. Writes the files into
     ``out_dir`` when given; returns the summary (module docstring).
     """
     from vint_adapt.sim.towns import resolve_town_config
 
-    settings = settings or EvalSettings()
+    settings = settings or EvalConfig()
     config = resolve_town_config(town)
     meta = dict(meta or {})
     if isinstance(policy, (str, Path)):
@@ -407,8 +368,8 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalSettings | None = No
         meta = {**file_meta, **meta}
     # a model drives the town through the camera it was trained with
     config = resolve_town_config(config, meta.get("camera"))
-    env = make_env(config, settings, getattr(policy, "policy_hz", 4))
-    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller,
+    env = make_env(config, settings, getattr(policy, "policy_hz", 4), image_size)
+    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings,
                                     waypoint_dt=policy.waypoint_dt)
     metrics = EvalMetrics()
     results: list[EpisodeResult] = []
@@ -489,7 +450,7 @@ def resolve_checkpoint(path: str | Path) -> Path:
     return path
 
 
-def make_policy(kind_or_path: str, town: Any, settings: EvalSettings, waypoint_spacing: int = 1,
+def make_policy(kind_or_path: str, town: Any, settings: EvalConfig, waypoint_spacing: int = 1,
                 cache: bool = True) -> tuple[Policy, dict[str, Any]]:
     """``"oracle"`` / ``"straight"`` / ``"autopilot"`` / a model file or run directory -> (policy, summary meta)."""
     spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)  # cruise speed, at the data's rate
@@ -546,7 +507,8 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
     from omegaconf import OmegaConf
 
     town = evaluation_town(cfg)
-    settings = EvalSettings.from_config(OmegaConf.select(cfg, "eval"), OmegaConf.select(cfg, "data.image_size"))
+    settings = EvalConfig.from_node(OmegaConf.select(cfg, "eval"))
+    image_size = tuple(OmegaConf.select(cfg, "data.image_size", default=IMAGE_SIZE))
     waypoint_spacing = int(OmegaConf.select(cfg, "data.waypoint_spacing", default=1) or 1)
     kind = OmegaConf.select(cfg, "policy", default="checkpoint")
     if kind == "checkpoint":
@@ -557,7 +519,7 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
     else:
         target = str(kind)
     policy, meta = make_policy(target, town, settings, waypoint_spacing)
-    summary = evaluate(town, policy, settings, out_dir, meta=meta)
+    summary = evaluate(town, policy, settings, out_dir, meta=meta, image_size=image_size)
     log.info(f"evaluation ({summary['policy']}, goal={summary['goal']}, town={summary['town']}, "
              f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
              f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "

@@ -1,7 +1,8 @@
 """A faster forward/backward for the ViNT EfficientNet encoders, with identical parameters and numerics.
 
 :func:`optimize_for_speed` changes *how* the efficientnet_pytorch modules compute, never *what* they hold:
-it swaps the class of existing module instances for subclasses that override ``forward`` only, so every
+it swaps the class of existing module instances (:mod:`vint_adapt.model.surgery`) for subclasses that
+override ``forward`` only, so every
 parameter, buffer, ``state_dict`` key and its order stay as they are (checkpoints load and save unchanged,
 optimizers built before or after keep working, pickling works). Outputs match the plain model to float
 rounding (eval outputs within 1e-5; training-mode randomness is consumed in the same order, so with the same
@@ -35,6 +36,8 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 from torch import nn
+
+from vint_adapt.model.surgery import swap_classes
 
 try:  # efficientnet_pytorch is a hard dependency of the backbone; keep the import local to this module
     from efficientnet_pytorch.model import EfficientNet, MBConvBlock
@@ -227,25 +230,18 @@ class FastMBConvBlock(MBConvBlock):
         return x
 
 
-def _swap_class(module: nn.Module, plain: type, fast: type) -> bool:
-    if type(module) is plain:
-        module.__class__ = fast
-        return True
-    return False
+# plain efficientnet_pytorch class -> its fast subclass (same state, forward only)
+FAST_CLASSES: dict[type, type] = {Conv2dStaticSamePadding: FastConv2dStaticSamePadding, MBConvBlock: FastMBConvBlock,
+                                  MemoryEfficientSwish: FastSwish, Swish: FastSwish}
 
 
 def optimize_encoder(net: EfficientNet, channels_last: bool = True, small_maps: bool = True) -> EfficientNet:
     """Apply the fast forward to one efficientnet_pytorch network in place (a subclass is fine)."""
-    for module in net.modules():
-        if isinstance(module, Conv2dStaticSamePadding):
-            _swap_class(module, Conv2dStaticSamePadding, FastConv2dStaticSamePadding)
-            if isinstance(module, FastConv2dStaticSamePadding):
-                module._fast_setup()
-                module._fast_small_maps = small_maps
-        elif isinstance(module, (MemoryEfficientSwish, Swish)) and not isinstance(module, FastSwish):
-            module.__class__ = FastSwish
-        elif isinstance(module, MBConvBlock):
-            _swap_class(module, MBConvBlock, FastMBConvBlock)
+    swap_classes(net, FAST_CLASSES)
+    for module in net.modules():  # every fast conv, already fast ones too: a second call may change small_maps
+        if isinstance(module, FastConv2dStaticSamePadding):
+            module._fast_setup()
+            module._fast_small_maps = small_maps
     stem = getattr(net, "_conv_stem", None)
     if isinstance(stem, FastConv2dStaticSamePadding):
         stem._fast_input_channels_last = channels_last

@@ -21,6 +21,7 @@ from typing import Iterable
 import numpy as np
 from PIL import Image, ImageDraw
 
+from vint_adapt.model.config import IMAGE_SIZE
 from vint_adapt.sim.raster import MapRaster, rasterize
 from vint_adapt.sim.towns import Town
 
@@ -75,7 +76,7 @@ class _MapCamera:
 class TopDownCamera(_MapCamera):
     """Renders ``uint8 [H, W, 3]`` heading-up top-down frames of a town (highway-env frame in, pixels out)."""
 
-    def __init__(self, town: Town, image_size: tuple[int, int] = (64, 85), scale: float | None = None,
+    def __init__(self, town: Town, image_size: tuple[int, int] = IMAGE_SIZE, scale: float | None = None,
                  raster: MapRaster | None = None) -> None:
         self.scale = float(scale if scale is not None else town.config.camera_scale)
         # lines 1.5 output pixels wide always cover one output pixel fully, so they survive the averaging
@@ -123,7 +124,7 @@ class ForwardCamera(_MapCamera):
     :data:`FORWARD_FOV`. The ego car itself is not drawn (the camera is inside it).
     """
 
-    def __init__(self, town: Town, image_size: tuple[int, int] = (64, 85), raster: MapRaster | None = None) -> None:
+    def __init__(self, town: Town, image_size: tuple[int, int] = IMAGE_SIZE, raster: MapRaster | None = None) -> None:
         raster = raster or rasterize(town, FORWARD_RESOLUTION, min_line_px=2)
         super().__init__(town, image_size, raster)
         self.camera_height = float(town.config.camera_height)
@@ -210,7 +211,7 @@ class ForwardCamera(_MapCamera):
         return self._pixels(np.where(fwd > 0.1, fwd, np.nan), right, np.zeros(len(points))) / SUPERSAMPLE
 
 
-def make_camera(town: Town, image_size: tuple[int, int] = (64, 85)) -> TopDownCamera | ForwardCamera:
+def make_camera(town: Town, image_size: tuple[int, int] = IMAGE_SIZE) -> TopDownCamera | ForwardCamera:
     """The camera the town's config names (``camera: topdown | forward``; TownConfig checks the name)."""
     return CAMERA_CLASSES[town.config.camera](town, image_size)
 

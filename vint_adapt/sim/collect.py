@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from vint_adapt.atomic import exclusive_writer, remove_temporaries
+from vint_adapt.model.config import IMAGE_SIZE
 from vint_adapt.data.format import (FORMAT_VERSION, INFO_FILE, META_FILE, MIN_TRAJECTORY_FRAMES, DatasetError,
                                     TrajectoryWriter, read_meta, write_json_atomic, write_split)
 from vint_adapt.runtime import die_with_parent
@@ -74,7 +75,7 @@ def _env(config: TownConfig, image_size: tuple[int, int]) -> Any:
 
 
 def collect_trajectory(config: TownConfig, seed: int, index: int, length: int, root: Path, name: str,
-                       image_size: tuple[int, int] = (64, 85)) -> dict:
+                       image_size: tuple[int, int] = IMAGE_SIZE) -> dict:
     """Drive trajectory ``index`` of a collection and write it atomically to ``root/name``; returns its info.
 
     Nothing is written when the drive ends (collision, stuck) before ``MIN_TRAJECTORY_FRAMES`` frames.
@@ -157,7 +158,7 @@ def _job(args: tuple) -> dict:
 
 def collect_dataset(town: TownConfig | str | dict, out_dir: str | Path, hours: float, seed: int,
                     progress: bool = True, test_fraction: float = 0.1, *, trajectory_frames: int = 240,
-                    workers: int | None = None, image_size: tuple[int, int] = (64, 85),
+                    workers: int | None = None, image_size: tuple[int, int] = IMAGE_SIZE,
                     lock_timeout: float | None = None) -> Path:
     """Collect ``hours`` of 4 Hz autopilot driving in ``town`` into ``out_dir``; returns the dataset root.
 

@@ -27,6 +27,7 @@ from highway_env.vehicle.kinematics import Vehicle
 from highway_env.vehicle.objects import Obstacle
 
 from vint_adapt.geometry import sim_to_world
+from vint_adapt.model.config import IMAGE_SIZE
 from vint_adapt.sim import ENV_ID
 from vint_adapt.sim.camera import make_camera
 from vint_adapt.sim.roadnet import TownRoad
@@ -122,7 +123,7 @@ class TownEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, town: TownConfig | str | dict = "target", image_size: tuple[int, int] = (64, 85),
+    def __init__(self, town: TownConfig | str | dict = "target", image_size: tuple[int, int] = IMAGE_SIZE,
                  sim_hz: int = 20, policy_hz: int = 4, traffic: bool = True, max_steps: int | None = 1000,
                  min_route_length: float = 150.0, auto_extend_route: bool = False,
                  terminate_off_road: bool = True, render_mode: str | None = None) -> None:

@@ -12,6 +12,7 @@ import torch
 from torch.utils.data import DataLoader, Sampler
 
 from vint_adapt.data.dataset import ViNTDataset
+from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.data.trajectory import Trajectory
 
 
@@ -102,19 +103,23 @@ class ViNTDataModule(pl.LightningDataModule):
         train: Sequence[Trajectory],
         val: Sequence[Trajectory],
         task: Any,
-        sampling: dict[str, Any],
+        sampling: SamplingConfig,
         batch_size: int = 16,
         num_workers: int = 0,
         seed: int = 0,
         frame_offsets: tuple[Sequence[int], Sequence[int]] | None = None,
         window_group: int = 1,
+        learn_angle: bool = True,
+        skip_perturbed: bool = True,
     ) -> None:
         super().__init__()
         # items carry their frames' rows in a table (the feature cache's, else one per split): shared frames
         # are found by them
         train_offsets, val_offsets = frame_offsets or (trajectory_offsets(train), trajectory_offsets(val))
-        self.train_set = ViNTDataset(train, task, seed=seed, frame_offsets=train_offsets, **sampling)
-        self.val_set = ViNTDataset(val, task, seed=seed + 1, frame_offsets=val_offsets, **sampling) if val else None
+        options = dict(learn_angle=learn_angle, skip_perturbed=skip_perturbed)
+        self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets, **options)
+        self.val_set = (ViNTDataset(val, task, sampling, seed=seed + 1, frame_offsets=val_offsets, **options)
+                        if val else None)
         if len(self.train_set) == 0:
             raise ValueError("the training split yields no ViNT samples: trajectories too short or too few")
         self.batch_size, self.num_workers, self.seed, self.window_group = batch_size, num_workers, seed, window_group

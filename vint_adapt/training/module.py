@@ -9,6 +9,7 @@ import lightning.pytorch as pl
 import torch
 from torch import nn
 
+from vint_adapt.config import OptimConfig
 from vint_adapt.data.augment import check_strength, colour_augment_batch
 from vint_adapt.data.transforms import distinct_frames, normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
@@ -68,30 +69,24 @@ class ViNTModule(pl.LightningModule):
     def __init__(
         self,
         model: nn.Module,
+        optim: OptimConfig | None = None,
         learn_angle: bool = True,
-        lr: float = 5e-4,
-        weight_decay: float = 0.01,
-        schedule: str = "cosine",
-        warmup_epochs: float = 4.0,
-        min_lr_ratio: float = 0.0,
         alpha: float = 0.5,
         seed: int = 0,
         frame_features: torch.Tensor | None = None,
-        bn_calibration_batches: int = 32,
-        adapter_lr: float | None = None,
         colour_jitter: float = 0.0,
-        adapter_only_steps: int = 0,
         share_frames: bool = False,
     ) -> None:
+        """``optim``: the ``optim`` settings, whole (lr, schedule, adapter lr and phase, BN calibration);
+        ``alpha``: the official loss weight of the distance term; ``frame_features``: the frozen encoder's
+        per-frame features (training then reads them instead of encoding frames)."""
         super().__init__()
         self.model = model
         # per-frame features of the frozen observation encoder (rows indexed by batch["obs_index"]); not
         # saved in checkpoints, recomputed (or read from the feature cache) when a run starts
         self.register_buffer("frame_features", frame_features, persistent=False)
         self.learn_angle = learn_angle
-        self.lr, self.weight_decay = lr, weight_decay
-        self.schedule, self.warmup_epochs, self.min_lr_ratio = schedule, warmup_epochs, min_lr_ratio
-        self.adapter_lr = adapter_lr
+        self.optim = optim if optim is not None else OptimConfig()
         if colour_jitter and frame_features is not None:
             raise ValueError(
                 f"data.colour_jitter={colour_jitter} needs the observation encoder to see each step's frames, but "
@@ -99,15 +94,15 @@ class ViNTModule(pl.LightningModule):
                 "augment through the frozen encoder, or data.colour_jitter=0"
             )
         self.colour_jitter = check_strength(colour_jitter)
-        if int(adapter_only_steps) < 0:
-            raise ValueError(f"optim.adapter_only_steps must be >= 0, got {adapter_only_steps}")
-        self.adapter_only_steps = int(adapter_only_steps)
+        if int(self.optim.adapter_only_steps) < 0:
+            raise ValueError(f"optim.adapter_only_steps must be >= 0, got {self.optim.adapter_only_steps}")
+        self.adapter_only_steps = int(self.optim.adapter_only_steps)
         # batches of consecutive windows (data.window_group > 1): encode each distinct frame once per step
         self.share_frames = bool(share_frames)
         self._held: list[nn.Parameter] = []  # trainable non-adapter parameters held back while adapter-only
         self.alpha = alpha
         self.seed = seed
-        self.bn_calibration_batches = int(bn_calibration_batches)
+        self.bn_calibration_batches = int(self.optim.bn_calibration_batches)
         self._calibrated_at: int | None = None
         self.train_metrics = make_loss_metrics("train/", learn_angle)
         self.val_metrics = make_loss_metrics("val/", learn_angle)
@@ -260,11 +255,12 @@ class ViNTModule(pl.LightningModule):
         With ``adapter_lr`` the goal adapter's parameters form a second group with that peak lr; the
         schedule scales both groups alike.
         """
-        groups = parameter_groups(self.model, self.lr, self.adapter_lr)
+        optim = self.optim
+        groups = parameter_groups(self.model, optim.lr, optim.adapter_lr)
         if not groups:
             raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
-        optimizer = make_adamw(groups, lr=self.lr, weight_decay=self.weight_decay)
-        if self.schedule == "constant":
+        optimizer = make_adamw(groups, lr=optim.lr, weight_decay=optim.weight_decay)
+        if optim.schedule == "constant":
             return optimizer
         total = max(1, int(self.trainer.estimated_stepping_batches))
         # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
@@ -272,9 +268,9 @@ class ViNTModule(pl.LightningModule):
         batches = self.trainer.num_training_batches
         steps_per_epoch = max(1, math.ceil(batches / self.trainer.accumulate_grad_batches)
                               if math.isfinite(batches) else math.ceil(total / max(1, self.trainer.max_epochs or 1)))
-        warmup = int(round(self.warmup_epochs * steps_per_epoch))
+        warmup = int(round(optim.warmup_epochs * steps_per_epoch))
         warmup = min(warmup, total // 2)  # short runs still reach the peak LR
         scheduler = torch.optim.lr_scheduler.LambdaLR(
-            optimizer, lambda step: warmup_cosine(step, warmup, total, self.min_lr_ratio)
+            optimizer, lambda step: warmup_cosine(step, warmup, total, optim.min_lr_ratio)
         )
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
