@@ -247,9 +247,10 @@ def test_run_camera_and_its_checks():
     cfg.data.towns = ["source_grid", cfg.env]
     with pytest.raises(ValueError, match="mix cameras"):
         run_camera(cfg)
-    for override, key in (("data.camera=fisheye", "data.camera"), ("eval.goal_pace=sprint", "eval.goal_pace")):
-        with pytest.raises(ValueError, match=key):
-            validate(compose_config(override))
+    with pytest.raises(ValueError, match="data.camera"):
+        validate(compose_config("data.camera=fisheye"))
+    with pytest.raises(Exception, match="eval.goal_pace"):  # an Enum in the schema: refused at composition
+        compose_config("eval.goal_pace=sprint")
 
 
 def load_town_config_dict(name):

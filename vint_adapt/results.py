@@ -406,11 +406,6 @@ def data_size(row: dict[str, Any]) -> float | None:
     return row.get("data_hours") if row.get("data_hours") is not None else row.get("train_hours")
 
 
-def _mean(values: Iterable[Any]) -> float | None:
-    numbers = [float(v) for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
-    return sum(numbers) / len(numbers) if numbers else None
-
-
 def _family_sort_key(family: str) -> tuple:
     base, _, tag = family.partition(" [")
     return (FAMILY_ORDER.index(base), tag) if base in FAMILY_ORDER else (len(FAMILY_ORDER), family)
@@ -476,11 +471,40 @@ def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], st
     return key
 
 
-def _longest_budget(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows trained for the most steps (``global_steps``; rows without it are kept): a shorter run at the
-    same data size is another recipe, not a repeat to average."""
-    budgets = [r["global_steps"] for r in rows if r.get("global_steps") is not None]
-    return [r for r in rows if not budgets or r.get("global_steps") in (None, max(budgets))]
+def _longest_budget(frame: "pd.DataFrame", keys: list[str]) -> "pd.DataFrame":
+    """The rows of each ``keys`` group trained for the most steps (``global_steps``; rows without it are kept):
+    a shorter run at the same data size is another recipe, not a repeat to average."""
+    longest = frame.groupby(keys, dropna=False)["global_steps"].transform("max")
+    return frame[longest.isna() | frame["global_steps"].isna() | (frame["global_steps"] == longest)]
+
+
+def _at_full_scale(frame: "pd.DataFrame", keys: list[str]) -> "pd.DataFrame":
+    """The rows of each ``keys`` group at its largest data size (``size``; a group without sizes keeps all),
+    and among those the longest-trained (:func:`_longest_budget`)."""
+    largest = frame.groupby(keys, dropna=False)["size"].transform("max")
+    return _longest_budget(frame[largest.isna() | (frame["size"] == largest)], keys)
+
+
+def _evaluated_frame(rows: Sequence[dict[str, Any]], town: str | None) -> "pd.DataFrame":
+    """The evaluated training rows of ``town`` as a DataFrame with their ``method`` (:func:`family_keys`) and
+    data ``size`` (:func:`data_size`)."""
+    import pandas as pd
+
+    evaluated = _evaluated_in(rows, town)
+    family_of = family_keys(evaluated)
+    frame = pd.DataFrame(evaluated, columns=list(COLUMNS))
+    frame["method"] = [family_of(r) for r in evaluated]
+    frame["size"] = pd.to_numeric(pd.Series([data_size(r) for r in evaluated], dtype=object), errors="coerce")
+    for column in ("success", "in_lane", "global_steps"):
+        frame[column] = pd.to_numeric(frame[column], errors="coerce")
+    return frame
+
+
+def _plain(value: Any) -> Any:
+    """A pandas cell as a plain Python value (NaN as None)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return None
+    return value.item() if hasattr(value, "item") else value
 
 
 def evaluation_town(rows: Sequence[dict[str, Any]]) -> str | None:
@@ -510,25 +534,19 @@ def paper_table(rows: Sequence[dict[str, Any]], town: str | None = None) -> list
     data sizes reports its full-data point, as the paper does. ``<column> hours`` gives that size and
     ``<column> n`` the number of jobs averaged. Families without any evaluated job are left out.
     """
-    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
-    evaluated = _evaluated_in(rows, town)
-    family_of = family_keys(evaluated)
-    for row in evaluated:
-        if row.get("goal") in GOAL_LABELS:
-            groups[(family_of(row), row["goal"])].append(row)
+    frame = _evaluated_frame(rows, town)
+    frame = _at_full_scale(frame[frame["goal"].isin(list(GOAL_LABELS))], ["method", "goal"])
+    cells = frame.groupby(["method", "goal"]).agg(success=("success", "mean"), in_lane=("in_lane", "mean"),
+                                                   hours=("size", "max"), n=("success", "size"))
     table: dict[str, dict[str, Any]] = {}
-    for (family, goal), members in groups.items():
-        sizes = [data_size(r) for r in members if data_size(r) is not None]
-        largest = max(sizes) if sizes else None
-        chosen = [r for r in members if largest is None or data_size(r) == largest]
-        chosen = _longest_budget(chosen)
+    for (family, goal), cell in cells.iterrows():
         label = GOAL_LABELS[goal][0]
         entry = table.setdefault(family, {"method": family, **{c: None for c in PAPER_COLUMNS}})
-        entry[f"{label} success"] = _mean(r["success"] for r in chosen)
+        entry[f"{label} success"] = _plain(cell["success"])
         if goal == "image":
-            entry["Images in-lane"] = _mean(r.get("in_lane") for r in chosen)
-        entry[f"{label} hours"] = largest
-        entry[f"{label} n"] = len(chosen)
+            entry["Images in-lane"] = _plain(cell["in_lane"])
+        entry[f"{label} hours"] = _plain(cell["hours"])
+        entry[f"{label} n"] = int(cell["n"])
     return [table[f] for f in sorted(table, key=_family_sort_key)]
 
 
@@ -554,25 +572,14 @@ def success_curves(rows: Sequence[dict[str, Any]], town: str | None = None
     evaluated in ``town`` (default: the town most jobs were evaluated in), at each size the longest-trained
     runs only, as in :func:`paper_table`. Pretraining rows are left out:
     they used no target-town data, so they are no point on a curve over it (the paper table lists them)."""
-    points: dict[str, dict[str, dict[float, list[dict]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
-    evaluated = _evaluated_in(rows, town)
-    family_of = family_keys(evaluated)
-    for row in evaluated:
-        size = data_size(row)
-        if size is not None and row["family"] != "Pretraining":
-            points[row.get("goal") or "?"][family_of(row)][float(size)].append(row)
-    curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = {}
-    for goal, families in points.items():
-        curves[goal] = {}
-        for family, by_size in families.items():
-            curve = []
-            for size in sorted(by_size):
-                values = [float(r["success"]) for r in _longest_budget(by_size[size])]
-                mean = sum(values) / len(values)
-                std = math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))
-                curve.append((size, mean, std, len(values)))
-            curves[goal][family] = curve
-    return curves
+    frame = _evaluated_frame(rows, town)
+    frame = frame[frame["size"].notna() & (frame["family"] != "Pretraining")].assign(goal=frame["goal"].fillna("?"))
+    frame = _longest_budget(frame, ["goal", "method", "size"])
+    points = frame.groupby(["goal", "method", "size"])["success"].agg(["mean", lambda v: v.std(ddof=0), "size"])
+    curves: dict[str, dict[str, list[tuple[float, float, float, int]]]] = defaultdict(dict)
+    for (goal, family, size), (mean, std, n) in points.iterrows():  # sorted by size within each group
+        curves[goal].setdefault(family, []).append((float(size), float(mean), float(std), int(n)))
+    return dict(curves)
 
 
 def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
