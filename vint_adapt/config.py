@@ -51,13 +51,22 @@ class PolicyKind(StrEnum):
     oracle = "oracle"
     straight = "straight"
     autopilot = "autopilot"
+    navigate = "navigate"  # a model over a topological map (topomap=): vint_adapt/navigation/navigate.py
 
 
 class GraphDistance(StrEnum):
-    """The temporal distance a topological map's shortcuts are judged by (``graph.distance``)."""
+    """The temporal distance a topological map's shortcuts are judged by (``graph.distance``), and what
+    localises the car on it while navigating (``graph.localize``)."""
 
-    model = "model"
-    oracle = "oracle"
+    model = "model"  # ViNT's distance head
+    oracle = "oracle"  # the recorded / current poses (privileged: a reference)
+
+
+class NavigationMode(StrEnum):
+    """How ``policy=navigate`` reaches the far goal image (``graph.mode``)."""
+
+    graph = "graph"  # localise on the map, plan, drive to the next subgoal image
+    direct = "direct"  # the far goal image straight to ViNT, no map (the baseline)
 
 
 
@@ -192,6 +201,12 @@ class GraphConfig:
     shortcut_threshold: float = 4.0  # [frames] a predicted distance below this adds a shortcut edge
     # model: ViNT's distance head (checkpoint=, image goals); oracle: the recorded poses (privileged, a reference)
     distance: GraphDistance = GraphDistance.model
+    # navigating it (policy=navigate, task=navigate)
+    mode: NavigationMode = NavigationMode.graph
+    localize: GraphDistance = GraphDistance.model
+    radius: int = 4  # [hops] candidates around the last localised node
+    close_threshold: float = 3.0  # [frames] nearer than this, the next node of the path becomes the subgoal
+    relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map
 
 
 @dataclass
@@ -218,6 +233,7 @@ class Config:
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
+    topomap: Optional[str] = None  # policy=navigate: a task=topomap folder of the evaluated town
     policy: PolicyKind = PolicyKind.checkpoint  # task=evaluate: a model (checkpoint=...) or a reference policy
     seed: int = 0
 
@@ -277,6 +293,8 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("eval.speed_gain", _positive, "> 0"), ("eval.max_lateral_accel", _positive, "> 0"),
     ("eval.min_speed", _non_negative, ">= 0"),
     ("graph.node_every", _positive, ">= 1"), ("graph.shortcut_threshold", _non_negative, ">= 0"),
+    ("graph.radius", _non_negative, ">= 0"), ("graph.close_threshold", _non_negative, ">= 0"),
+    ("graph.relocalize_above", _non_negative, ">= 0"),
 )
 
 

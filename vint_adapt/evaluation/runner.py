@@ -111,6 +111,14 @@ class Policy:
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray | None:
         raise NotImplementedError
 
+    def figures(self, results: list[EpisodeResult]) -> dict[str, Any]:
+        """The policy's own measurements over the evaluated episodes (the summary's ``policy_figures``)."""
+        return {}
+
+    def pictures(self, town: Any, out_dir: Path) -> dict[str, str]:
+        """The policy's own pictures of the evaluated episodes, written into ``out_dir``: {name: path}."""
+        return {}
+
 
 class OraclePolicy(Policy):
     """Waypoints from the route itself: ``horizon`` route points ``spacing`` metres apart ahead of the ego."""
@@ -389,6 +397,7 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
         "seed": settings.seed, "max_steps": settings.max_steps, "route_length": float(settings.route_length),
         "mean_route_length": float(np.mean([r.route_length for r in results])) if results else float("nan"),
         **metrics.compute(), **pooled_lane_statistics(traces),
+        "policy_figures": policy.figures(results),
         "steps": steps, "steps_per_s": steps / wall if wall > 0 else float("nan"),
         "policy_ms": float(sum(r.policy_ms * r.steps for r in results) / max(steps, 1)), "wall_s": wall,
         "settings": settings.to_dict(), "files": {},
@@ -407,6 +416,7 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
                 png, gif = frame_strip(traces[0].frames, env.camera.project, out / "frames.png", out / "frames.gif",
                                        max_frames=settings.strip_frames)
                 files["frames_png"], files["frames_gif"] = str(png), str(gif)
+            files.update(policy.pictures(env.town, out))
         files["summary_json"] = str(out / "summary.json")
         summary["files"] = files
         write_json(out / "summary.json", summary)
@@ -511,6 +521,15 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
     image_size = tuple(OmegaConf.select(cfg, "data.image_size", default=IMAGE_SIZE))
     waypoint_spacing = int(OmegaConf.select(cfg, "data.waypoint_spacing", default=1) or 1)
     kind = OmegaConf.select(cfg, "policy", default="checkpoint")
+    if kind == "navigate":
+        from vint_adapt.navigation.navigate import navigation_policy
+
+        policy, meta = navigation_policy(cfg, town, settings, waypoint_spacing)
+        summary = evaluate(town, policy, settings, out_dir, meta=meta, image_size=image_size)
+        log.info(f"navigation ({summary['policy']}, town={summary['town']}, {summary['episodes']} episodes): "
+                 f"success {summary['success']:.3f}, arrived {summary['arrival_rate']:.2f}, "
+                 f"{summary['policy_figures']} -> {out_dir}")
+        return summary
     if kind == "checkpoint":
         checkpoint = checkpoint or OmegaConf.select(cfg, "checkpoint")
         if not checkpoint:

@@ -1,0 +1,81 @@
+"""Navigating a topological map (issue 19): the pose reference, the subgoal rule in closed loop, the
+``task=navigate`` recipe with its baselines and its errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.conftest import TINY, run_cli
+from vint_adapt.navigation.navigate import nearest_node
+from vint_adapt.navigation.topomap import TopoMap
+
+BACKBONE = [o for o in TINY if o.startswith("backbone.")]
+
+
+def test_nearest_node_prefers_the_same_driving_direction() -> None:
+    # two lanes of one road, 3 m apart, driven in opposite directions, nodes every 10 m
+    x = np.arange(0.0, 50.0, 10.0)
+    pose = np.concatenate([np.stack([x, np.zeros(5), np.zeros(5)], 1), np.stack([x, np.full(5, 3.0), np.full(5, np.pi)], 1)])
+    topomap = TopoMap(np.zeros((10, 2, 2, 3), np.uint8), np.repeat([0, 1], 5), np.tile(np.arange(5), 2), pose)
+    assert nearest_node(topomap, np.array([21.0, 2.5]), 0.0) == 2  # nearer to node 7, but heading east
+    assert nearest_node(topomap, np.array([21.0, 0.5]), np.pi) == 7
+    assert nearest_node(topomap, np.array([21.0, 2.5]), 0.0, nodes=np.array([6, 7, 8])) == 7  # none aligned
+
+
+@pytest.fixture(scope="module")
+def val_map(workspace: Path, tmp_path_factory) -> Path:
+    """An oracle-linked map of the val town (the same collection as the topomap recipe's test)."""
+    folder = tmp_path_factory.mktemp("nav") / "map"
+    run_cli("task=topomap", "env=val", "data.pool_hours=0.05", "graph.node_every=8", "graph.distance=oracle",
+            f"paths.cache_dir={workspace / '.cache'}", *BACKBONE, f"hydra.run.dir={folder}", cwd=workspace)
+    return folder
+
+
+def _navigate(workspace: Path, folder: Path, *overrides: str) -> dict:
+    run_cli("task=navigate", "env=val", *BACKBONE, "eval.episodes=2", "eval.route_length=120", "eval.max_steps=16",
+            "eval.pictures=false", "eval.stop_on_failure=false", f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={folder}", *overrides,
+            cwd=workspace)
+    return json.loads((folder / "summary.json").read_text())["evaluation"]
+
+
+def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backbone: Path, val_map: Path,
+                                                      tmp_path: Path) -> None:
+    model = f"checkpoint={tiny_backbone}"
+    # the pose reference searching the whole map finds the truly nearest node at every step (the measurement
+    # agrees with itself); the untrained tiny model leaves the road, so the windowed search may lose it
+    oracle = _navigate(workspace, tmp_path / "oracle", model, f"topomap={val_map}", "graph.localize=oracle",
+                       "graph.radius=1000")
+    figures = oracle["policy_figures"]
+    assert oracle["episodes"] == 2 and oracle["policy"] == "navigate (graph, oracle localisation)"
+    assert figures["steps"] == 32 and figures["localized_within_2_nodes"] == 1.0
+    assert figures["goal_node_correct"] == 1.0 and figures["goal_node_error_m"] >= 0.0
+    assert 0.0 <= figures["spl"] <= oracle["arrival_rate"] + 1e-9
+
+    learned = _navigate(workspace, tmp_path / "learned", model, f"topomap={val_map}", "eval.pictures=true")
+    assert learned["policy"] == "navigate (graph, model localisation)"
+    from PIL import Image
+
+    picture = Image.open(learned["files"]["navigation_png"])  # the map, the driven path, the localisation trace
+    assert picture.width > 400 and len(set(picture.convert("RGB").getdata())) > 10
+    assert 0.0 <= learned["policy_figures"]["localized_within_2_nodes"] <= 1.0
+    assert learned["policy_figures"]["localize_ms"] > 0
+
+    direct = _navigate(workspace, tmp_path / "direct", model, "graph.mode=direct")
+    assert direct["policy"] == "navigate (direct)" and "localized_within_2_nodes" not in direct["policy_figures"]
+    # the same episodes (routes) for every variant
+    assert direct["mean_route_length"] == pytest.approx(oracle["mean_route_length"])
+
+
+def test_navigate_refuses_what_it_cannot_drive(workspace: Path, tiny_backbone: Path, val_map: Path,
+                                               tmp_path: Path) -> None:
+    common = ["task=navigate", *BACKBONE, "eval.episodes=1", f"paths.cache_dir={workspace / '.cache'}"]
+    no_map = run_cli(*common, "env=val", f"checkpoint={tiny_backbone}", f"hydra.run.dir={tmp_path / 'a'}",
+                     cwd=workspace, check=False)
+    assert no_map.returncode != 0 and "topomap=" in no_map.stderr and "graph.mode=direct" in no_map.stderr
+    other_town = run_cli(*common, "env=test", f"checkpoint={tiny_backbone}", f"topomap={val_map}",
+                         f"hydra.run.dir={tmp_path / 'b'}", cwd=workspace, check=False)
+    assert other_town.returncode != 0 and "maps town 'val'" in other_town.stderr

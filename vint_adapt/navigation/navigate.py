@@ -1,0 +1,249 @@
+"""Driving to a far image goal over a topological map: localise, plan, hand ViNT the next subgoal, re-plan.
+
+Each control step of :class:`NavigationPolicy` (the paper's Algorithm 1 on a graph, the official
+``navigate.py`` rule for the subgoal):
+
+1. **localise** the current context among the map's nodes within ``radius`` hops of the last localised node
+   (every node at the start, and again whenever the best candidate is farther than ``relocalize_above``
+   frames: the car is lost), with ViNT's distance head (:class:`~vint_adapt.navigation.localize.Localizer`)
+   or, as a privileged reference, with the car's pose (:class:`PoseLocalizer`);
+2. **plan** the shortest path (edge weights in frames) from that node to the goal node;
+3. **subgoal**: the localised node while it is farther than ``close_threshold`` frames, else the next node of
+   the path; its image is ViNT's goal. The last hop uses the goal image itself.
+
+The goal is an image: the frame the camera sees at the end of the episode's route. Its node is found once per
+episode with the distance head (from each node's image to the goal image; the pose with ``localize=oracle``).
+Modes: ``graph`` plans over every edge, shortcuts included; ``direct`` gives the far goal image straight to
+ViNT (no map: the baseline the map must beat). Poses are read for measurement only (which node is truly
+nearest, how far the car drove) and, in ``oracle`` mode, to localise.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from vint_adapt.config import GraphDistance, NavigationMode
+from vint_adapt.evaluation.runner import ModelPolicy
+from vint_adapt.navigation.localize import Localizer, next_subgoal, plan
+from vint_adapt.navigation.topomap import TopoMap
+
+LOCALIZERS = tuple(GraphDistance)  # graph.localize
+NAVIGATION_MODES = tuple(NavigationMode)  # graph.mode
+
+
+def nearest_node(topomap: TopoMap, position: np.ndarray, yaw: float, nodes: np.ndarray | None = None) -> int:
+    """The node (among ``nodes``, default all) nearest to a world pose whose heading is within 90 degrees of
+    ``yaw`` (the same lane direction), else the nearest at all."""
+    nodes = np.arange(len(topomap)) if nodes is None else np.asarray(nodes)
+    gaps = np.linalg.norm(topomap.pose[nodes, :2] - np.asarray(position)[None, :2], axis=1)
+    aligned = np.cos(topomap.pose[nodes, 2] - yaw) > 0
+    if aligned.any():
+        gaps = np.where(aligned, gaps, np.inf)
+    return int(nodes[int(np.argmin(gaps))])
+
+
+class PoseLocalizer:
+    """The privileged reference: the candidate node nearest to the car's pose; the "predicted" distance to it
+    is its gap in frames (metres / ``metres_per_frame``)."""
+
+    def __init__(self, localizer_graph: Localizer, metres_per_frame: float) -> None:
+        self.base, self.metres_per_frame = localizer_graph, float(metres_per_frame)
+
+    def localize(self, position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
+        """(node, distance in frames) for the car at ``position`` / ``yaw``."""
+        node = nearest_node(self.base.topomap, position, yaw, self.base.candidates(around))
+        gap = float(np.linalg.norm(self.base.topomap.pose[node, :2] - np.asarray(position)[:2]))
+        return node, gap / self.metres_per_frame
+
+
+class NavigationPolicy(ModelPolicy):
+    """A ViNT with image goals driven over a :class:`TopoMap` (module docstring); ``figures()`` measures it."""
+
+    name = "navigate"
+
+    def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
+                 topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
+                 close_threshold: float = 3.0, relocalize_above: float = 15.0, metres_per_frame: float = 2.0,
+                 **kwargs: Any) -> None:
+        if mode not in NAVIGATION_MODES:
+            raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
+        if localize not in LOCALIZERS:
+            raise ValueError(f"graph.localize must be one of {LOCALIZERS}, got '{localize}'")
+        super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
+        self.topomap, self.mode, self.localize_with = topomap, mode, localize
+        self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
+        self.localizer = Localizer(model, topomap, radius=radius)
+        self.pose_localizer = PoseLocalizer(self.localizer, metres_per_frame)
+        self.name = f"navigate ({mode}, {localize} localisation)" if mode == "graph" else "navigate (direct)"
+        self._context: deque = deque(maxlen=self.context)
+        self.episodes: list[dict[str, Any]] = []
+
+    # -- per episode ---------------------------------------------------------------------------------------
+    def reset(self, env: Any) -> None:
+        """Render the goal image at the route's end and find its node; start a new episode trace."""
+        super().reset(env)
+        self._context.clear()
+        end_sim, heading_sim = env.route.pose_at(float(env.route.length))
+        from vint_adapt.geometry import sim_to_world
+
+        end_world, end_yaw = sim_to_world(np.asarray(end_sim), float(heading_sim))
+        self.goal_image = env.camera.render(np.asarray(end_sim), float(heading_sim), ())
+        position, _ = env.ego_pose()
+        if self.mode == "direct":  # no map: nothing to localise or plan
+            self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]]})
+            return
+        true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
+        self.goal_node = true_goal if self.localize_with == "oracle" else self._goal_node_from_image()
+        self.last_node: int | None = None
+        self.episodes.append({"goal_node": self.goal_node, "true_goal_node": true_goal,
+                              "goal_node_error_m": float(np.linalg.norm(self.topomap.pose[self.goal_node, :2]
+                                                                        - np.asarray(end_world)[:2])),
+                              "route_length": float(env.route.length), "positions": [np.asarray(position)[:2]],
+                              "node": [], "true_node": [], "subgoal": [], "path_nodes": [], "localize_ms": []})
+
+    @torch.no_grad()
+    def _goal_node_from_image(self) -> int:
+        """The node whose image the distance head finds nearest before the goal image (each node's own image
+        as its context, as at an episode start)."""
+        from vint_adapt.data.transforms import normalize_frames
+
+        goal = normalize_frames(torch.from_numpy(self.goal_image).permute(2, 0, 1)[None])
+        images = self.localizer.node_images
+        best, best_distance = 0, float("inf")
+        for start in range(0, len(images), self.localizer.batch_size):
+            chunk = images[start:start + self.localizer.batch_size]
+            context = chunk.repeat(1, self.context, 1, 1)
+            predicted = self.model(context, goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1)
+            index = int(torch.argmin(predicted))
+            if float(predicted[index]) < best_distance:
+                best, best_distance = start + index, float(predicted[index])
+        return best
+
+    # -- per step ------------------------------------------------------------------------------------------
+    def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
+        """Localise, plan and drive towards the next subgoal image (or the goal image in ``direct`` mode)."""
+        from vint_adapt.data.transforms import frames_to_channels, normalize_frames
+        from vint_adapt.evaluation.goals import batch_goal
+
+        trace = self.episodes[-1]
+        position, yaw = env.ego_pose()
+        trace["positions"].append(np.asarray(position)[:2])
+        if not self._context:
+            self._context.extend([obs] * self.context)
+        else:
+            self._context.append(obs)
+        image = self.goal_image
+        if self.mode == "graph":
+            started = time.perf_counter()
+            context = normalize_frames(frames_to_channels(np.stack(self._context))[None])
+            node, distance = self._localize(context, position, yaw, self.last_node)
+            if self.last_node is not None and distance > self.relocalize_above:
+                node, distance = self._localize(context, position, yaw, None)  # lost: search the whole map
+            self.last_node = node
+            path = plan(self.localizer.graph, node, self.goal_node) or [node]
+            trace.setdefault("first_plan", list(path))
+            subgoal = next_subgoal(path, distance, self.close_threshold)
+            if subgoal != self.goal_node:
+                image = self.topomap.images[subgoal]
+            trace["localize_ms"].append(1000.0 * (time.perf_counter() - started))
+            trace["node"].append(node)
+            trace["true_node"].append(nearest_node(self.topomap, position, yaw))
+            trace["subgoal"].append(subgoal)
+            trace["path_nodes"].append(len(path))
+        self.last_goal_frame = image
+        dist, actions = self.predict(obs, batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
+        self.last_dist = float(dist.reshape(-1)[0])
+        return actions[0, :, :2].double().numpy() * self.normalizer
+
+    def _localize(self, context: torch.Tensor, position: np.ndarray, yaw: float, around: int | None
+                  ) -> tuple[int, float]:
+        """(node, distance in frames) among the candidates around ``around`` (every node when None)."""
+        if self.localize_with == "oracle":
+            return self.pose_localizer.localize(position, yaw, around)
+        found = self.localizer.localize(context, around)
+        return found.node, found.distance
+
+    # -- measurement -----------------------------------------------------------------------------------------
+    def figures(self, results: list[Any]) -> dict[str, Any]:
+        """Localisation and path figures of the evaluated episodes: the localised node within 2 hops of the truly
+        nearest one (share of steps), the goal node (the share of episodes where it is the node truly nearest to
+        the goal, and its distance from the goal), the localisation time, and the SPL (arrived x route length /
+        max(route length, distance driven))."""
+        import networkx as nx
+
+        arrived = [r.arrived for r in results]
+        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "nodes": len(self.topomap)}
+        if arrived:
+            spl = []
+            for episode, done in zip(self.episodes, arrived):
+                steps = np.diff(np.stack(episode["positions"]), axis=0)
+                driven = float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0
+                spl.append(float(done) * episode["route_length"] / max(episode["route_length"], driven))
+            out["spl"] = float(np.mean(spl)) if spl else float("nan")
+        if self.mode == "graph":
+            out["goal_node_error_m"] = float(np.mean([e["goal_node_error_m"] for e in self.episodes]))
+            out["goal_node_correct"] = float(np.mean([e["goal_node"] == e["true_goal_node"] for e in self.episodes]))
+            hops = self.localizer.hops
+            misses = [nx.shortest_path_length(hops, n, t) if nx.has_path(hops, n, t) else np.inf
+                      for e in self.episodes for n, t in zip(e["node"], e["true_node"])]
+            ms = [m for e in self.episodes for m in e["localize_ms"]]
+            out.update(localized_within_2_nodes=float(np.mean(np.asarray(misses) <= 2)) if misses else float("nan"),
+                       localize_ms=float(np.median(ms)) if ms else float("nan"),
+                       steps=len(misses))
+        return out
+
+
+    def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:
+        """``navigation.png``: the map over the town with the first episode navigated on it."""
+        if self.mode != "graph" or not self.episodes:
+            return {}
+        from vint_adapt.navigation.pictures import map_picture
+
+        path = map_picture(town, self.topomap, Path(out_dir) / "navigation.png", self.episodes[0],
+                           title=f"{self.name}: episode 0; black driven, orange localised, green first plan")
+        return {"navigation_png": str(path)}
+
+
+def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int = 1
+                      ) -> tuple[NavigationPolicy, dict[str, Any]]:
+    """``policy=navigate``: the model of ``checkpoint=`` (image goals) over the map of ``topomap=`` (a
+    ``task=topomap`` folder of the same town), as ``graph.*`` says; returns (policy, summary meta)."""
+    from omegaconf import OmegaConf
+
+    from vint_adapt.evaluation.runner import make_policy
+    from vint_adapt.navigation.topomap import load_topomap
+
+    checkpoint, folder = OmegaConf.select(cfg, "checkpoint"), OmegaConf.select(cfg, "topomap")
+    mode = str(cfg.graph.mode)
+    if not checkpoint:
+        raise ValueError("policy=navigate needs checkpoint=<run dir or model.pt> (a model with image goals)")
+    if mode == "graph" and not folder:
+        raise ValueError("policy=navigate needs topomap=<folder made by task=topomap> (or graph.mode=direct: the "
+                         "far goal image without a map)")
+    model_policy, meta = make_policy(str(checkpoint), town, settings, waypoint_spacing)
+    if model_policy.goal != "image":
+        raise ValueError(f"checkpoint={checkpoint} takes '{model_policy.goal}' goals; navigating a map of image "
+                         "nodes needs a model with image goals")
+    topomap = load_topomap(folder) if folder else _goal_only_map()
+    if folder and topomap.town != town.name:
+        raise ValueError(f"topomap={folder} maps town '{topomap.town}', but the evaluation drives '{town.name}' "
+                         f"(env=); build one with task=topomap env={town.name}")
+    metres_per_frame = float(town.cruise_speed) / float(model_policy.policy_hz)
+    policy = NavigationPolicy(model_policy.model, model_policy.spec, model_policy.normalizer, town.cruise_speed,
+                              topomap, mode=mode, localize=str(cfg.graph.localize), radius=int(cfg.graph.radius),
+                              close_threshold=float(cfg.graph.close_threshold),
+                              relocalize_above=float(cfg.graph.relocalize_above), metres_per_frame=metres_per_frame,
+                              goal_name="image", policy_hz=model_policy.policy_hz,
+                              waypoint_spacing=int(round(model_policy.waypoint_dt * model_policy.policy_hz)))
+    return policy, {**meta, "topomap": str(folder) if folder else None}
+
+
+def _goal_only_map() -> TopoMap:
+    """An empty map for ``graph.mode=direct`` (no localisation, no planning)."""
+    return TopoMap(np.zeros((0, 1, 1, 3), np.uint8), np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)))
