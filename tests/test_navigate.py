@@ -64,6 +64,12 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert 0.0 <= learned["policy_figures"]["localized_within_2_nodes"] <= 1.0
     assert learned["policy_figures"]["localize_ms"] > 0
 
+    # the official single-path deployment: a chain along each route (>= 120 m: a node every 16 m and the end)
+    chain = _navigate(workspace, tmp_path / "chain", model, "graph.mode=route", "graph.localize=oracle")
+    assert chain["policy"] == "navigate (route, oracle localisation)"
+    assert 9 <= chain["policy_figures"]["nodes"] <= chain["mean_route_length"] * 2 / 16 + 2
+    assert chain["policy_figures"]["goal_node_correct"] == 1.0  # the chain ends at the goal
+
     direct = _navigate(workspace, tmp_path / "direct", model, "graph.mode=direct")
     assert direct["policy"] == "navigate (direct)" and "localized_within_2_nodes" not in direct["policy_figures"]
     # the same episodes (routes) for every variant

@@ -65,7 +65,8 @@ class GraphDistance(StrEnum):
 class NavigationMode(StrEnum):
     """How ``policy=navigate`` reaches the far goal image (``graph.mode``)."""
 
-    graph = "graph"  # localise on the map, plan, drive to the next subgoal image
+    graph = "graph"  # localise on the map of the town (topomap=), plan, drive to the next subgoal image
+    route = "route"  # the official single-path deployment: a chain of images along the episode's own route
     direct = "direct"  # the far goal image straight to ViNT, no map (the baseline)
 
 

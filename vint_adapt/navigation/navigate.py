@@ -13,8 +13,9 @@ Each control step of :class:`NavigationPolicy` (the paper's Algorithm 1 on a gra
 
 The goal is an image: the frame the camera sees at the end of the episode's route. Its node is found once per
 episode with the distance head (from each node's image to the goal image; the pose with ``localize=oracle``).
-Modes: ``graph`` plans over every edge, shortcuts included; ``direct`` gives the far goal image straight to
-ViNT (no map: the baseline the map must beat). Poses are read for measurement only (which node is truly
+Modes: ``graph`` plans over every edge of a prior map of the town, shortcuts included; ``route`` is the
+official single-path deployment (a chain of images recorded along this very route, :func:`route_chain`);
+``direct`` gives the far goal image straight to ViNT (no map: the baseline the map must beat). Poses are read for measurement only (which node is truly
 nearest, how far the car drove) and, in ``oracle`` mode, to localise.
 """
 
@@ -70,7 +71,7 @@ class NavigationPolicy(ModelPolicy):
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
                  close_threshold: float = 3.0, relocalize_above: float = 15.0, metres_per_frame: float = 2.0,
-                 **kwargs: Any) -> None:
+                 node_every: int = 8, **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
         if localize not in LOCALIZERS:
@@ -78,9 +79,10 @@ class NavigationPolicy(ModelPolicy):
         super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
         self.topomap, self.mode, self.localize_with = topomap, mode, localize
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
+        self.metres_per_frame, self.node_every = float(metres_per_frame), int(node_every)
         self.localizer = Localizer(model, topomap, radius=radius)
         self.pose_localizer = PoseLocalizer(self.localizer, metres_per_frame)
-        self.name = f"navigate ({mode}, {localize} localisation)" if mode == "graph" else "navigate (direct)"
+        self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation)"
         self._context: deque = deque(maxlen=self.context)
         self.episodes: list[dict[str, Any]] = []
 
@@ -98,8 +100,15 @@ class NavigationPolicy(ModelPolicy):
         if self.mode == "direct":  # no map: nothing to localise or plan
             self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]]})
             return
+        if self.mode == "route":  # the official single-path deployment: a chain recorded along this very route
+            self.topomap = route_chain(env, self.node_every, self.metres_per_frame)
+            self.localizer = Localizer(self.model, self.topomap, radius=self.localizer.radius)
+            self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
         true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
-        self.goal_node = true_goal if self.localize_with == "oracle" else self._goal_node_from_image()
+        if self.mode == "route":
+            self.goal_node = len(self.topomap) - 1  # the recorded path ends at the goal
+        else:
+            self.goal_node = true_goal if self.localize_with == "oracle" else self._goal_node_from_image()
         self.last_node: int | None = None
         self.episodes.append({"goal_node": self.goal_node, "true_goal_node": true_goal,
                               "goal_node_error_m": float(np.linalg.norm(self.topomap.pose[self.goal_node, :2]
@@ -139,7 +148,7 @@ class NavigationPolicy(ModelPolicy):
         else:
             self._context.append(obs)
         image = self.goal_image
-        if self.mode == "graph":
+        if self.mode != "direct":
             started = time.perf_counter()
             context = normalize_frames(frames_to_channels(np.stack(self._context))[None])
             node, distance = self._localize(context, position, yaw, self.last_node)
@@ -186,7 +195,7 @@ class NavigationPolicy(ModelPolicy):
                 driven = float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0
                 spl.append(float(done) * episode["route_length"] / max(episode["route_length"], driven))
             out["spl"] = float(np.mean(spl)) if spl else float("nan")
-        if self.mode == "graph":
+        if self.mode != "direct":
             out["goal_node_error_m"] = float(np.mean([e["goal_node_error_m"] for e in self.episodes]))
             out["goal_node_correct"] = float(np.mean([e["goal_node"] == e["true_goal_node"] for e in self.episodes]))
             hops = self.localizer.hops
@@ -200,14 +209,36 @@ class NavigationPolicy(ModelPolicy):
 
 
     def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:
-        """``navigation.png``: the map over the town with the first episode navigated on it."""
-        if self.mode != "graph" or not self.episodes:
+        """``navigation.png``: the map over the town with the first episode navigated on it (in ``route`` mode
+        the map of the last episode's route)."""
+        if self.mode == "direct" or not self.episodes:
             return {}
         from vint_adapt.navigation.pictures import map_picture
 
         path = map_picture(town, self.topomap, Path(out_dir) / "navigation.png", self.episodes[0],
                            title=f"{self.name}: episode 0; black driven, orange localised, green first plan")
         return {"navigation_png": str(path)}
+
+
+def route_chain(env: Any, node_every: int, metres_per_frame: float) -> TopoMap:
+    """A single-path map of the episode's route, as the official deployment records one by driving it: a node
+    every ``node_every`` frames of arc (``node_every * metres_per_frame`` metres) with the camera's view from
+    the lane centre there (no traffic), joined in order by traversal edges, the last node at the route's end."""
+    from vint_adapt.geometry import sim_to_world
+    from vint_adapt.navigation.topomap import TRAVERSAL
+
+    length = float(env.route.length)
+    arcs = np.append(np.arange(0.0, length, node_every * metres_per_frame), length)
+    images, poses = [], []
+    for s in arcs:
+        sim_xy, heading = env.route.pose_at(float(s))
+        images.append(env.camera.render(np.asarray(sim_xy), float(heading), ()))
+        world_xy, yaw = sim_to_world(np.asarray(sim_xy), float(heading))
+        poses.append([*np.asarray(world_xy)[:2], float(yaw)])
+    count = len(arcs)
+    edges = [(i, i + 1, float(node_every), TRAVERSAL) for i in range(count - 1)]
+    return TopoMap(np.stack(images), np.zeros(count, int), np.arange(count) * node_every, np.asarray(poses), edges,
+                   town=env.config.name, settings={"kind": "route chain"})
 
 
 def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int = 1
@@ -223,15 +254,15 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
     mode = str(cfg.graph.mode)
     if not checkpoint:
         raise ValueError("policy=navigate needs checkpoint=<run dir or model.pt> (a model with image goals)")
-    if mode == "graph" and not folder:
+    if mode == "graph" and not folder:  # route mode records its own chain per episode; direct needs none
         raise ValueError("policy=navigate needs topomap=<folder made by task=topomap> (or graph.mode=direct: the "
                          "far goal image without a map)")
     model_policy, meta = make_policy(str(checkpoint), town, settings, waypoint_spacing)
     if model_policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{model_policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")
-    topomap = load_topomap(folder) if folder else _goal_only_map()
-    if folder and topomap.town != town.name:
+    topomap = load_topomap(folder) if folder and mode == "graph" else _goal_only_map()
+    if folder and mode == "graph" and topomap.town != town.name:
         raise ValueError(f"topomap={folder} maps town '{topomap.town}', but the evaluation drives '{town.name}' "
                          f"(env=); build one with task=topomap env={town.name}")
     metres_per_frame = float(town.cruise_speed) / float(model_policy.policy_hz)
@@ -239,6 +270,7 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
                               topomap, mode=mode, localize=str(cfg.graph.localize), radius=int(cfg.graph.radius),
                               close_threshold=float(cfg.graph.close_threshold),
                               relocalize_above=float(cfg.graph.relocalize_above), metres_per_frame=metres_per_frame,
+                              node_every=int(cfg.graph.node_every),
                               goal_name="image", policy_hz=model_policy.policy_hz,
                               waypoint_spacing=int(round(model_policy.waypoint_dt * model_policy.policy_hz)))
     return policy, {**meta, "topomap": str(folder) if folder else None}
