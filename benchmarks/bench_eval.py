@@ -8,7 +8,10 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
 * ``vint_image_cached``: the full ViNT (default config, random weights), image goals rendered at the goal
   pose, stepped with the feature-cache policy (:class:`vint_adapt.inference.ViNTPolicy`);
 * ``vint_image_plain``: the same model, plain ``model(obs_img, goal)`` on a frame queue (batch 1, no_grad);
-* ``vint_position_cached``: the full ViNT with the GPS adapter and position goals (cached stepper).
+* ``vint_position_cached``: the full ViNT with the GPS adapter and position goals (cached stepper);
+* ``navigate_r4`` / ``navigate_r8``: the image-goal ViNT navigating a map (:mod:`vint_adapt.navigation.navigate`,
+  a chain of route images, ``graph.mode=route``): each step localises among the nodes within 4 / 8 hops (9 / 17
+  candidates, one batched distance-head forward), plans and steps the policy; ``reset`` records the chain.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from vint_adapt.evaluation.runner import (  # noqa: E402
     make_env,
 )
 from vint_adapt.model.vint import ViNT  # noqa: E402
+from vint_adapt.navigation.navigate import NavigationPolicy, empty_map  # noqa: E402
 from vint_adapt.registry import get_task  # noqa: E402
 from vint_adapt.sim.towns import load_town_config  # noqa: E402
 from vint_adapt.training.build import build_goal_encoder  # noqa: E402
@@ -45,7 +49,7 @@ def make_runner(town: str, policy, steps: int, seed: int = 1000):
     config = load_town_config(town)
     settings = EvalConfig(route_length=400.0, stop_on_failure=False, pictures=False)
     env = make_env(config, settings)
-    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings.controller)
+    controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings)
     route = episode_route(env.town, seed, settings.route_length)
 
     def run() -> None:
@@ -79,6 +83,10 @@ def main(argv: list[str] | None = None) -> dict:
         "vint_image_cached": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed),
         "vint_image_plain": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, cache=False),
         "vint_position_cached": ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
+        **{f"navigate_r{radius}": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
+                                                    empty_map(), mode="route", radius=radius,
+                                                    metres_per_frame=normalizer)
+           for radius in (4, 8)},
     }
     fns = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
     timings = interleaved_medians(fns, repeats=args.repeats, warmup=1)

@@ -66,6 +66,27 @@ def test_batched_distance_head_equals_the_plain_forward() -> None:
             assert batched[k] == pytest.approx(float(model(obs, goal)[0]), abs=1e-4)
 
 
+def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() -> None:
+    from vint_adapt.navigation.localize import Localizer
+
+    torch.manual_seed(0)
+    model = ViNT(**SMALL).eval()
+    with torch.no_grad():  # a signal that depends on the inputs (default-initialised encoders flatten it)
+        for module in model.modules():
+            if isinstance(module, torch.nn.BatchNorm2d):
+                module.running_var.uniform_(0.05, 0.2)
+                module.running_mean.uniform_(-0.2, 0.2)
+    topomap = map_nodes([_drive("a", 0.0, 40, 4)], node_every=3, context_size=1)
+    localizer = Localizer(model, topomap, batch_size=5)  # several chunks
+    obs = normalize_frames(frames_to_channels(_drive("b", 0.0, 2, 5).frames)[None])
+    nodes = np.arange(len(topomap))
+    shared = localizer.distances(obs, nodes)
+    with torch.no_grad():
+        plain = model(obs.expand(len(nodes), -1, -1, -1), localizer.node_images)[0].reshape(-1).numpy()
+    assert np.ptp(plain) > 1e-3  # the nodes are told apart
+    np.testing.assert_allclose(shared, plain, rtol=1e-4, atol=1e-4)
+
+
 def test_saved_map_loads_back_the_same(tmp_path: Path) -> None:
     trips = [_drive("a", 0.0, 30, 4), _drive("b", 20.0, 30, 5)]
     topomap = map_nodes(trips, node_every=5, context_size=1, town="line")

@@ -52,13 +52,36 @@ class Localizer:
 
     @torch.no_grad()
     def distances(self, obs_img: torch.Tensor, nodes: np.ndarray) -> np.ndarray:
-        """Predicted frames from the context ``obs_img`` ``[1, 3(P+1), H, W]`` (normalised) to each node's image."""
+        """Predicted frames from the context ``obs_img`` ``[1, 3(P+1), H, W]`` (normalised) to each node's image.
+
+        The context is the same for every node: a ViNT's observation encoder sees its frames once (not once per
+        node), and only the goal pathway and the Transformer run per node (equal to the plain forward)."""
+        shared = self._context_features(obs_img)
         out = []
         for start in range(0, len(nodes), self.batch_size):
             chunk = torch.as_tensor(nodes[start:start + self.batch_size])
             goals = self.node_images[chunk]
-            out.append(self.model(obs_img.expand(len(chunk), -1, -1, -1), goals)[0].reshape(-1))
+            if shared is None:
+                dist = self.model(obs_img.expand(len(chunk), -1, -1, -1), goals)[0]
+            else:
+                from vint_adapt.model.feature_cache import forward_from_features
+
+                features, current = shared
+                dist = forward_from_features(self.model, features.expand(len(chunk), -1, -1), goals,
+                                             current.expand(len(chunk), -1, -1, -1))[0]
+            out.append(dist.reshape(-1))
         return torch.cat(out).double().numpy()
+
+    def _context_features(self, obs_img: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
+        """(observation features ``[1, P+1, C]``, current frame ``[1, 3, H, W]``) of a ViNT's context, or None
+        for any other distance model (which then sees the context whole)."""
+        encoder = getattr(self.model, "obs_encoder", None)
+        if encoder is None or not hasattr(self.model, "goal_token"):
+            return None
+        from vint_adapt.model.efficientnet import pooled_conv_features
+
+        frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
+        return pooled_conv_features(encoder, frames)[None], frames[-1:]
 
     def localize(self, obs_img: torch.Tensor, around: int | None = None) -> Localization:
         """The candidate node predicted nearest to the context."""

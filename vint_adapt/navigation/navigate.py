@@ -80,7 +80,9 @@ class NavigationPolicy(ModelPolicy):
         self.topomap, self.mode, self.localize_with = topomap, mode, localize
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
         self.metres_per_frame, self.node_every = float(metres_per_frame), int(node_every)
-        self.localizer = Localizer(model, topomap, radius=radius)
+        # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
+        self.scorer = self.stepper.model if self.stepper is not None else model
+        self.localizer = Localizer(self.scorer, topomap, radius=radius)
         self.pose_localizer = PoseLocalizer(self.localizer, metres_per_frame)
         self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation)"
         self._context: deque = deque(maxlen=self.context)
@@ -102,7 +104,7 @@ class NavigationPolicy(ModelPolicy):
             return
         if self.mode == "route":  # the official single-path deployment: a chain recorded along this very route
             self.topomap = route_chain(env, self.node_every, self.metres_per_frame)
-            self.localizer = Localizer(self.model, self.topomap, radius=self.localizer.radius)
+            self.localizer = Localizer(self.scorer, self.topomap, radius=self.localizer.radius)
             self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
         true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
         if self.mode == "route":
@@ -128,7 +130,7 @@ class NavigationPolicy(ModelPolicy):
         for start in range(0, len(images), self.localizer.batch_size):
             chunk = images[start:start + self.localizer.batch_size]
             context = chunk.repeat(1, self.context, 1, 1)
-            predicted = self.model(context, goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1)
+            predicted = self.scorer(context, goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1)
             index = int(torch.argmin(predicted))
             if float(predicted[index]) < best_distance:
                 best, best_distance = start + index, float(predicted[index])
@@ -261,7 +263,7 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
     if model_policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{model_policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")
-    topomap = load_topomap(folder) if folder and mode == "graph" else _goal_only_map()
+    topomap = load_topomap(folder) if folder and mode == "graph" else empty_map()
     if folder and mode == "graph" and topomap.town != town.name:
         raise ValueError(f"topomap={folder} maps town '{topomap.town}', but the evaluation drives '{town.name}' "
                          f"(env=); build one with task=topomap env={town.name}")
@@ -276,6 +278,6 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
     return policy, {**meta, "topomap": str(folder) if folder else None}
 
 
-def _goal_only_map() -> TopoMap:
+def empty_map() -> TopoMap:
     """An empty map for ``graph.mode=direct`` (no localisation, no planning)."""
     return TopoMap(np.zeros((0, 1, 1, 3), np.uint8), np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)))
