@@ -37,17 +37,22 @@ def _flat_raster(town: Any) -> Any:
     return rasterize(flat, max(x1 - x0, y1 - y0) / MAP_PIXELS)
 
 
-def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], path: str | Path,
-                    title: str = "") -> Path:
-    """Write the rollout map PNG of a run (see module docstring); ``traces`` hold world-frame polylines."""
+def town_canvas(town: Any) -> tuple[Image.Image, ImageDraw.ImageDraw, Callable[[np.ndarray], list]]:
+    """The town map in flat colours to draw on: (image, its drawer, world-frame points -> pixel tuples)."""
     raster = _flat_raster(town)
     image = Image.fromarray(raster.image).convert("RGB")
-    draw = ImageDraw.Draw(image)
 
     def px(points_world: np.ndarray) -> list[tuple[float, float]]:
         sim = world_to_sim(np.asarray(points_world, dtype=np.float64).reshape(-1, 2), 0.0)[0]
         return [tuple(p) for p in raster.to_pixels(sim).tolist()]
 
+    return image, ImageDraw.Draw(image), px
+
+
+def rollout_picture(town: Any, traces: Sequence[Any], results: Sequence[Any], path: str | Path,
+                    title: str = "") -> Path:
+    """Write the rollout map PNG of a run (see module docstring); ``traces`` hold world-frame polylines."""
+    image, draw, px = town_canvas(town)
     for k, trace in enumerate(traces):
         color = EPISODE_COLORS[k % len(EPISODE_COLORS)]
         light = tuple(int(0.4 * c + 0.6 * 255) for c in color)

@@ -15,8 +15,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from vint_adapt.atomic import save_image
-from vint_adapt.evaluation.pictures import _flat_raster
-from vint_adapt.geometry import world_to_sim
+from vint_adapt.evaluation.pictures import town_canvas
 from vint_adapt.navigation.topomap import SHORTCUT, TopoMap
 
 EDGE_COLORS = {"traversal": (150, 150, 150), SHORTCUT: (60, 110, 230)}
@@ -25,14 +24,7 @@ EDGE_COLORS = {"traversal": (150, 150, 150), SHORTCUT: (60, 110, 230)}
 def map_picture(town: Any, topomap: TopoMap, path: str | Path, episode: dict[str, Any] | None = None,
                 title: str = "") -> Path:
     """Write the map (and optionally one navigated episode) over the town as a PNG; returns its path."""
-    raster = _flat_raster(town)
-    image = Image.fromarray(raster.image).convert("RGB")
-    draw = ImageDraw.Draw(image)
-
-    def px(points_world: np.ndarray) -> list[tuple[float, float]]:
-        sim = world_to_sim(np.asarray(points_world, dtype=np.float64).reshape(-1, 2), 0.0)[0]
-        return [tuple(p) for p in raster.to_pixels(sim).tolist()]
-
+    image, draw, px = town_canvas(town)
     nodes = px(topomap.pose[:, :2]) if len(topomap) else []
     for source, target, _, kind in topomap.edges:
         draw.line([nodes[source], nodes[target]], fill=EDGE_COLORS.get(kind, (0, 0, 0)), width=1)
