@@ -85,6 +85,14 @@ def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() ->
         plain = model(obs.expand(len(nodes), -1, -1, -1), localizer.node_images)[0].reshape(-1).numpy()
     assert np.ptp(plain) > 1e-3  # the nodes are told apart
     np.testing.assert_allclose(shared, plain, rtol=1e-4, atol=1e-4)
+    # from the policy stepper's tokens of the same context (its inference copy: folded BatchNorm, fast kernels)
+    from vint_adapt.inference import ViNTPolicy
+
+    stepper = ViNTPolicy(model)
+    for frame in _drive("b", 0.0, 2, 5).frames:
+        tokens = stepper.observe(frame)
+    from_tokens = Localizer(stepper.model, topomap, batch_size=5).distances(None, nodes, context_tokens=tokens)
+    np.testing.assert_allclose(from_tokens, plain, rtol=1e-3, atol=1e-3)
 
 
 def test_saved_map_loads_back_the_same(tmp_path: Path) -> None:

@@ -165,6 +165,7 @@ class ViNTPolicy:
                 getattr(self.model, name).to(decoder_dtype)
         self.context = int(self.model.context_size) + 1
         self._tokens: torch.Tensor | None = None  # [B, P+1, D], oldest first
+        self._current: torch.Tensor | None = None  # the normalised newest frame
         self._image_goal = hasattr(self.model.goal_encoder, "late_fusion")
         self._encode_frame = _Method(self.model, "encode_frames")
         self._encode_goal = _Method(self.model, "goal_token")
@@ -177,6 +178,7 @@ class ViNTPolicy:
 
     def reset(self) -> None:
         self._tokens = None
+        self._current = None
 
     @property
     def device(self) -> torch.device:
@@ -189,12 +191,27 @@ class ViNTPolicy:
 
     @torch.no_grad()
     def step(self, frame: Any, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist, actions) for the new camera frame and a goal: :meth:`observe` then :meth:`decide`."""
+        self.observe(frame)
+        return self.decide(goal)
+
+    @torch.no_grad()
+    def observe(self, frame: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """Take in the new frame: encode it once and shift it into the context. Returns (the context's observation
+        tokens ``[B, P+1, D]``, the normalised current frame ``[B, 3, H, W]``), e.g. to score many goals."""
         current = _as_normalized_frames(frame).to(self.device)
         token = self.encode_frame(current).unsqueeze(1)
         if self._tokens is None or self._tokens.shape[0] != token.shape[0]:
             self._tokens = token.expand(-1, self.context, -1).clone()
         else:
             self._tokens = torch.cat([self._tokens[:, 1:], token], dim=1)
+        self._current = current
+        return self._tokens, current
+
+    @torch.no_grad()
+    def decide(self, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist, actions) for ``goal`` from the context :meth:`observe` last took in."""
+        current = self._current
         if self._image_goal and not (isinstance(goal, torch.Tensor) and goal.dtype.is_floating_point and goal.dim() == 4):
             goal = _as_normalized_frames(goal)
         if isinstance(goal, torch.Tensor):

@@ -51,25 +51,31 @@ class Localizer:
         return np.array(sorted(near))
 
     @torch.no_grad()
-    def distances(self, obs_img: torch.Tensor, nodes: np.ndarray) -> np.ndarray:
+    def distances(self, obs_img: torch.Tensor | None, nodes: np.ndarray,
+                  context_tokens: tuple[torch.Tensor, torch.Tensor] | None = None) -> np.ndarray:
         """Predicted frames from the context ``obs_img`` ``[1, 3(P+1), H, W]`` (normalised) to each node's image.
 
         The context is the same for every node: a ViNT's observation encoder sees its frames once (not once per
-        node), and only the goal pathway and the Transformer run per node (equal to the plain forward)."""
-        shared = self._context_features(obs_img)
+        node), and only the goal pathway and the Transformer run per node (equal to the plain forward).
+        ``context_tokens`` (observation tokens ``[1, P+1, D]``, current frame ``[1, 3, H, W]``, e.g. from
+        :meth:`vint_adapt.inference.ViNTPolicy.observe`) skips even that encoding."""
+        from vint_adapt.model.feature_cache import encode_observation_features
+
+        shared = None if context_tokens is not None else self._context_features(obs_img)
+        if shared is not None:
+            features, current = shared
+            context_tokens = (encode_observation_features(self.model, features), current)
         out = []
         for start in range(0, len(nodes), self.batch_size):
             chunk = torch.as_tensor(nodes[start:start + self.batch_size])
             goals = self.node_images[chunk]
-            if shared is None:
+            if context_tokens is None:
                 dist = self.model(obs_img.expand(len(chunk), -1, -1, -1), goals)[0]
             else:
-                from vint_adapt.model.feature_cache import forward_from_features
-
-                features, current = shared
-                dist = forward_from_features(self.model, features.expand(len(chunk), -1, -1), goals,
-                                             current.expand(len(chunk), -1, -1, -1))[0]
-            out.append(dist.reshape(-1))
+                tokens, current = context_tokens
+                goal_tokens = self.model.goal_token(current.expand(len(chunk), -1, -1, -1), goals)
+                dist = self.model.decode(torch.cat([tokens.expand(len(chunk), -1, -1), goal_tokens], dim=1))[0]
+            out.append(dist.float().reshape(-1))
         return torch.cat(out).double().numpy()
 
     def _context_features(self, obs_img: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
@@ -83,10 +89,11 @@ class Localizer:
         frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
         return pooled_conv_features(encoder, frames)[None], frames[-1:]
 
-    def localize(self, obs_img: torch.Tensor, around: int | None = None) -> Localization:
-        """The candidate node predicted nearest to the context."""
+    def localize(self, obs_img: torch.Tensor | None, around: int | None = None,
+                 context_tokens: tuple[torch.Tensor, torch.Tensor] | None = None) -> Localization:
+        """The candidate node predicted nearest to the context (``obs_img``, or its ``context_tokens``)."""
         nodes = self.candidates(around)
-        distances = self.distances(obs_img, nodes)
+        distances = self.distances(obs_img, nodes, context_tokens)
         best = int(np.argmin(distances))
         return Localization(int(nodes[best]), float(distances[best]), nodes, distances)
 

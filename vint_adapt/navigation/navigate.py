@@ -150,12 +150,14 @@ class NavigationPolicy(ModelPolicy):
         else:
             self._context.append(obs)
         image = self.goal_image
+        # with the feature-cache stepper the new frame is encoded once, for the localiser and the policy alike
+        tokens = self.stepper.observe(obs) if self.stepper is not None else None
         if self.mode != "direct":
             started = time.perf_counter()
-            context = normalize_frames(frames_to_channels(np.stack(self._context))[None])
-            node, distance = self._localize(context, position, yaw, self.last_node)
+            context = None if tokens is not None else normalize_frames(frames_to_channels(np.stack(self._context))[None])
+            node, distance = self._localize(context, tokens, position, yaw, self.last_node)
             if self.last_node is not None and distance > self.relocalize_above:
-                node, distance = self._localize(context, position, yaw, None)  # lost: search the whole map
+                node, distance = self._localize(context, tokens, position, yaw, None)  # lost: search the whole map
             self.last_node = node
             path = plan(self.localizer.graph, node, self.goal_node) or [node]
             trace.setdefault("first_plan", list(path))
@@ -168,16 +170,18 @@ class NavigationPolicy(ModelPolicy):
             trace["subgoal"].append(subgoal)
             trace["path_nodes"].append(len(path))
         self.last_goal_frame = image
-        dist, actions = self.predict(obs, batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
+        goal = batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1))
+        dist, actions = self.stepper.decide(goal) if tokens is not None else self.predict(obs, goal)
         self.last_dist = float(dist.reshape(-1)[0])
         return actions[0, :, :2].double().numpy() * self.normalizer
 
-    def _localize(self, context: torch.Tensor, position: np.ndarray, yaw: float, around: int | None
-                  ) -> tuple[int, float]:
-        """(node, distance in frames) among the candidates around ``around`` (every node when None)."""
+    def _localize(self, context: torch.Tensor | None, tokens: tuple[torch.Tensor, torch.Tensor] | None,
+                  position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
+        """(node, distance in frames) among the candidates around ``around`` (every node when None), from the
+        context frames or the stepper's tokens of them."""
         if self.localize_with == "oracle":
             return self.pose_localizer.localize(position, yaw, around)
-        found = self.localizer.localize(context, around)
+        found = self.localizer.localize(context, around, context_tokens=tokens)
         return found.node, found.distance
 
     # -- measurement -----------------------------------------------------------------------------------------
