@@ -84,8 +84,7 @@ def main(argv: list[str] | None = None) -> dict:
         "vint_image_plain": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, cache=False),
         "vint_position_cached": ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
         **{f"navigate_r{radius}": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
-                                                    empty_map(), mode="route", radius=radius,
-                                                    metres_per_frame=normalizer)
+                                                    topomap=empty_map(), mode="route", radius=radius)
            for radius in (4, 8)},
     }
     fns = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}

@@ -91,7 +91,7 @@ def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() ->
     stepper = ViNTPolicy(model)
     for frame in _drive("b", 0.0, 2, 5).frames:
         tokens = stepper.observe(frame)
-    from_tokens = Localizer(stepper.model, topomap, batch_size=5).distances(None, nodes, context_tokens=tokens)
+    from_tokens = Localizer(stepper.model, topomap, batch_size=5).distances(tokens, nodes)
     np.testing.assert_allclose(from_tokens, plain, rtol=1e-3, atol=1e-3)
 
 

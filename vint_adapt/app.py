@@ -24,20 +24,19 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     """Run ``cfg.task`` and return its summary (also written as JSON into the run directory)."""
     validate(cfg)
     out = run_dir()
-    if cfg.task.kind == "collect":
-        summary = collect(cfg)  # the dataset folder has its own lock; the run folder holds no outputs
-    else:
-        from vint_adapt.run_folder import hold_run_dir
-
-        with hold_run_dir(out):
-            summary = run_in_folder(cfg, out)
-            write_json(out / "summary.json", summary)
-            if cfg.task.kind in ("train", "evaluate"):
-                from vint_adapt.records import write_record
-
-                write_record(out, OmegaConf.to_container(cfg, resolve=True), summary)  # the results tables read it
+    if cfg.task.kind == "collect":  # the dataset folder has its own lock; the run folder holds no outputs
+        summary = collect(cfg)
+        write_json(out / "summary.json", summary)
         return summary
-    write_json(out / "summary.json", summary)
+    from vint_adapt.run_folder import hold_run_dir
+
+    with hold_run_dir(out):
+        summary = run_in_folder(cfg, out)
+        write_json(out / "summary.json", summary)
+        if cfg.task.kind in ("train", "evaluate"):
+            from vint_adapt.records import write_record
+
+            write_record(out, OmegaConf.to_container(cfg, resolve=True), summary)  # the results tables read it
     return summary
 
 

@@ -198,6 +198,7 @@ class ModelPolicy(Policy):
                 warnings.warn(f"feature-cache stepper unavailable ({type(exc).__name__}: {exc}); "
                               "using the plain model forward", stacklevel=2)
         self._frames: deque = deque(maxlen=self.context)
+        self._obs_img: torch.Tensor | None = None  # the plain forward's context (no stepper)
         self.last_dist: float | None = None
         self.last_goal_frame: np.ndarray | None = None
 
@@ -209,16 +210,30 @@ class ModelPolicy(Policy):
     @torch.no_grad()
     def predict(self, obs: np.ndarray, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
         """(dist [1, 1], normalised actions [1, H, 4 or 2]) for the new frame ``obs`` and a batched goal."""
+        self.observe(obs)
+        return self.decide(goal)
+
+    @torch.no_grad()
+    def observe(self, obs: np.ndarray) -> Any:
+        """Take in the new frame; returns the context as the model sees it: the stepper's (observation tokens,
+        current frame), else the normalised stacked frames ``[1, 3(P+1), H, W]`` (e.g. to score many goals)."""
         if self.stepper is not None:
-            return self.stepper.step(obs, goal)
+            return self.stepper.observe(obs)
         from vint_adapt.data.transforms import frames_to_channels, normalize_frames
 
         if not self._frames:
             self._frames.extend([obs] * self.context)
         else:
             self._frames.append(obs)
-        obs_img = normalize_frames(frames_to_channels(np.stack(self._frames))[None])
-        return self.model(obs_img, goal)
+        self._obs_img = normalize_frames(frames_to_channels(np.stack(self._frames))[None])
+        return self._obs_img
+
+    @torch.no_grad()
+    def decide(self, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist, normalised actions) for a batched goal from the context :meth:`observe` last took in."""
+        if self.stepper is not None:
+            return self.stepper.decide(goal)
+        return self.model(self._obs_img, goal)
 
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
         goal = self.goals(env)
@@ -461,8 +476,12 @@ def resolve_checkpoint(path: str | Path) -> Path:
 
 
 def make_policy(kind_or_path: str, town: Any, settings: EvalConfig, waypoint_spacing: int = 1,
-                cache: bool = True) -> tuple[Policy, dict[str, Any]]:
-    """``"oracle"`` / ``"straight"`` / ``"autopilot"`` / a model file or run directory -> (policy, summary meta)."""
+                cache: bool = True, policy_class: type[ModelPolicy] | None = None,
+                **policy_options: Any) -> tuple[Policy, dict[str, Any]]:
+    """``"oracle"`` / ``"straight"`` / ``"autopilot"`` / a model file or run directory -> (policy, summary meta).
+
+    A model drives as a :class:`ModelPolicy`, or as ``policy_class`` (a subclass) built with ``policy_options``
+    on top of the model file's own settings."""
     spacing = float(town.cruise_speed) / DATA_FPS * int(waypoint_spacing)  # cruise speed, at the data's rate
     dt = int(waypoint_spacing) / DATA_FPS
     if kind_or_path == "oracle":
@@ -488,8 +507,10 @@ def make_policy(kind_or_path: str, town: Any, settings: EvalConfig, waypoint_spa
     policy_hz = int(round(float(fps)))
     if policy_hz <= 0 or SIM_HZ % policy_hz or abs(float(fps) - policy_hz) > 1e-6:
         raise ValueError(f"{path}: model fps {fps} is not a divisor of the {SIM_HZ} Hz simulation")
-    policy = ModelPolicy(model, spec, normalizer, town.cruise_speed, settings.goal_horizon_s, goal, cache=cache,
-                         policy_hz=policy_hz, goal_pace=settings.goal_pace, waypoint_spacing=model_spacing)
+    policy = (policy_class or ModelPolicy)(model, spec, normalizer, town.cruise_speed,
+                                           goal_horizon_s=settings.goal_horizon_s, goal_name=goal, cache=cache,
+                                           policy_hz=policy_hz, goal_pace=settings.goal_pace,
+                                           waypoint_spacing=model_spacing, **policy_options)
     return policy, {"checkpoint": str(path), "task": payload.get("task"), "camera": payload.get("camera")}
 
 
@@ -525,23 +546,22 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
         from vint_adapt.navigation.navigate import navigation_policy
 
         policy, meta = navigation_policy(cfg, town, settings, waypoint_spacing)
-        summary = evaluate(town, policy, settings, out_dir, meta=meta, image_size=image_size)
-        log.info(f"navigation ({summary['policy']}, town={summary['town']}, {summary['episodes']} episodes): "
-                 f"success {summary['success']:.3f}, arrived {summary['arrival_rate']:.2f}, "
-                 f"{summary['policy_figures']} -> {out_dir}")
-        return summary
-    if kind == "checkpoint":
-        checkpoint = checkpoint or OmegaConf.select(cfg, "checkpoint")
-        if not checkpoint:
-            raise ValueError("policy=checkpoint needs checkpoint=<run dir or model.pt> (or policy=oracle|straight)")
-        target = str(checkpoint)
     else:
-        target = str(kind)
-    policy, meta = make_policy(target, town, settings, waypoint_spacing)
+        if kind == "checkpoint":
+            checkpoint = checkpoint or OmegaConf.select(cfg, "checkpoint")
+            if not checkpoint:
+                raise ValueError("policy=checkpoint needs checkpoint=<run dir or model.pt> (or policy=oracle|straight)")
+        policy, meta = make_policy(str(checkpoint) if kind == "checkpoint" else str(kind), town, settings,
+                                   waypoint_spacing)
     summary = evaluate(town, policy, settings, out_dir, meta=meta, image_size=image_size)
     log.info(f"evaluation ({summary['policy']}, goal={summary['goal']}, town={summary['town']}, "
              f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
              f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
              f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
-             f"{summary['steps_per_s']:.1f} steps/s -> {out_dir}")
+             f"{summary['steps_per_s']:.1f} steps/s{_figures_note(summary['policy_figures'])} -> {out_dir}")
     return summary
+
+
+def _figures_note(figures: dict[str, Any]) -> str:
+    """``", <the policy's own figures>"`` for the log line, or nothing when the policy has none."""
+    return f", {figures}" if figures else ""

@@ -51,32 +51,48 @@ class Localizer:
         return np.array(sorted(near))
 
     @torch.no_grad()
-    def distances(self, obs_img: torch.Tensor | None, nodes: np.ndarray,
-                  context_tokens: tuple[torch.Tensor, torch.Tensor] | None = None) -> np.ndarray:
-        """Predicted frames from the context ``obs_img`` ``[1, 3(P+1), H, W]`` (normalised) to each node's image.
+    def distances(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], nodes: np.ndarray) -> np.ndarray:
+        """Predicted frames from the current context to each node's image.
 
-        The context is the same for every node: a ViNT's observation encoder sees its frames once (not once per
-        node), and only the goal pathway and the Transformer run per node (equal to the plain forward).
-        ``context_tokens`` (observation tokens ``[1, P+1, D]``, current frame ``[1, 3, H, W]``, e.g. from
-        :meth:`vint_adapt.inference.ViNTPolicy.observe`) skips even that encoding."""
+        ``context``: the normalised stacked frames ``[1, 3(P+1), H, W]``, or their (observation tokens
+        ``[1, P+1, D]``, current frame ``[1, 3, H, W]``) as :meth:`vint_adapt.inference.ViNTPolicy.observe`
+        returns them. The context is the same for every node: a ViNT's observation encoder sees its frames once
+        (not once per node), and only the goal pathway and the Transformer run per node (equal to the plain
+        forward). Any other distance model sees the stacked frames whole."""
         from vint_adapt.model.feature_cache import encode_observation_features
 
-        shared = None if context_tokens is not None else self._context_features(obs_img)
-        if shared is not None:
-            features, current = shared
-            context_tokens = (encode_observation_features(self.model, features), current)
+        tokens = context if isinstance(context, tuple) else None
+        if tokens is None:
+            shared = self._context_features(context)
+            if shared is not None:
+                features, current = shared
+                tokens = (encode_observation_features(self.model, features), current)
         out = []
         for start in range(0, len(nodes), self.batch_size):
             chunk = torch.as_tensor(nodes[start:start + self.batch_size])
             goals = self.node_images[chunk]
-            if context_tokens is None:
-                dist = self.model(obs_img.expand(len(chunk), -1, -1, -1), goals)[0]
+            if tokens is None:
+                dist = self.model(context.expand(len(chunk), -1, -1, -1), goals)[0]
             else:
-                tokens, current = context_tokens
+                observed, current = tokens
                 goal_tokens = self.model.goal_token(current.expand(len(chunk), -1, -1, -1), goals)
-                dist = self.model.decode(torch.cat([tokens.expand(len(chunk), -1, -1), goal_tokens], dim=1))[0]
+                dist = self.model.decode(torch.cat([observed.expand(len(chunk), -1, -1), goal_tokens], dim=1))[0]
             out.append(dist.float().reshape(-1))
         return torch.cat(out).double().numpy()
+
+    @torch.no_grad()
+    def distances_from_nodes(self, goal: torch.Tensor) -> np.ndarray:
+        """Predicted frames from every node to a uint8 goal image ``[1, 3, H, W]``, each node's own image as its
+        whole context (as at an episode start): where on the map a goal image lies."""
+        from vint_adapt.data.transforms import normalize_frames
+
+        goal = normalize_frames(goal)
+        frames = int(self.model.context_size) + 1
+        out = []
+        for start in range(0, len(self.node_images), self.batch_size):
+            chunk = self.node_images[start:start + self.batch_size]
+            out.append(self.model(chunk.repeat(1, frames, 1, 1), goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1))
+        return torch.cat(out).float().double().numpy()
 
     def _context_features(self, obs_img: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
         """(observation features ``[1, P+1, C]``, current frame ``[1, 3, H, W]``) of a ViNT's context, or None
@@ -89,11 +105,11 @@ class Localizer:
         frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
         return pooled_conv_features(encoder, frames)[None], frames[-1:]
 
-    def localize(self, obs_img: torch.Tensor | None, around: int | None = None,
-                 context_tokens: tuple[torch.Tensor, torch.Tensor] | None = None) -> Localization:
-        """The candidate node predicted nearest to the context (``obs_img``, or its ``context_tokens``)."""
+    def localize(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], around: int | None = None
+                 ) -> Localization:
+        """The candidate node predicted nearest to the context (as :meth:`distances` takes it)."""
         nodes = self.candidates(around)
-        distances = self.distances(obs_img, nodes, context_tokens)
+        distances = self.distances(context, nodes)
         best = int(np.argmin(distances))
         return Localization(int(nodes[best]), float(distances[best]), nodes, distances)
 

@@ -15,14 +15,14 @@ The goal is an image: the frame the camera sees at the end of the episode's rout
 episode with the distance head (from each node's image to the goal image; the pose with ``localize=oracle``).
 Modes: ``graph`` plans over every edge of a prior map of the town, shortcuts included; ``route`` is the
 official single-path deployment (a chain of images recorded along this very route, :func:`route_chain`);
-``direct`` gives the far goal image straight to ViNT (no map: the baseline the map must beat). Poses are read for measurement only (which node is truly
-nearest, how far the car drove) and, in ``oracle`` mode, to localise.
+``direct`` gives the far goal image straight to ViNT (no map: the baseline the map must beat). Poses are read
+for measurement only (which node is truly nearest, how far the car drove) and, in ``oracle`` mode, to
+localise.
 """
 
 from __future__ import annotations
 
 import time
-from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -53,8 +53,8 @@ class PoseLocalizer:
     """The privileged reference: the candidate node nearest to the car's pose; the "predicted" distance to it
     is its gap in frames (metres / ``metres_per_frame``)."""
 
-    def __init__(self, localizer_graph: Localizer, metres_per_frame: float) -> None:
-        self.base, self.metres_per_frame = localizer_graph, float(metres_per_frame)
+    def __init__(self, localizer: Localizer, metres_per_frame: float) -> None:
+        self.base, self.metres_per_frame = localizer, float(metres_per_frame)
 
     def localize(self, position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
         """(node, distance in frames) for the car at ``position`` / ``yaw``."""
@@ -68,10 +68,10 @@ class NavigationPolicy(ModelPolicy):
 
     name = "navigate"
 
-    def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
+    def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float, *,
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
-                 close_threshold: float = 3.0, relocalize_above: float = 15.0, metres_per_frame: float = 2.0,
-                 node_every: int = 8, **kwargs: Any) -> None:
+                 close_threshold: float = 3.0, relocalize_above: float = 15.0, node_every: int = 8,
+                 **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
         if localize not in LOCALIZERS:
@@ -79,20 +79,19 @@ class NavigationPolicy(ModelPolicy):
         super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
         self.topomap, self.mode, self.localize_with = topomap, mode, localize
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
-        self.metres_per_frame, self.node_every = float(metres_per_frame), int(node_every)
+        self.node_every = int(node_every)
+        self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
         # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
         self.scorer = self.stepper.model if self.stepper is not None else model
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        self.pose_localizer = PoseLocalizer(self.localizer, metres_per_frame)
+        self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
         self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation)"
-        self._context: deque = deque(maxlen=self.context)
         self.episodes: list[dict[str, Any]] = []
 
     # -- per episode ---------------------------------------------------------------------------------------
     def reset(self, env: Any) -> None:
         """Render the goal image at the route's end and find its node; start a new episode trace."""
         super().reset(env)
-        self._context.clear()
         end_sim, heading_sim = env.route.pose_at(float(env.route.length))
         from vint_adapt.geometry import sim_to_world
 
@@ -118,46 +117,26 @@ class NavigationPolicy(ModelPolicy):
                               "route_length": float(env.route.length), "positions": [np.asarray(position)[:2]],
                               "node": [], "true_node": [], "subgoal": [], "path_nodes": [], "localize_ms": []})
 
-    @torch.no_grad()
     def _goal_node_from_image(self) -> int:
-        """The node whose image the distance head finds nearest before the goal image (each node's own image
-        as its context, as at an episode start)."""
-        from vint_adapt.data.transforms import normalize_frames
-
-        goal = normalize_frames(torch.from_numpy(self.goal_image).permute(2, 0, 1)[None])
-        images = self.localizer.node_images
-        best, best_distance = 0, float("inf")
-        for start in range(0, len(images), self.localizer.batch_size):
-            chunk = images[start:start + self.localizer.batch_size]
-            context = chunk.repeat(1, self.context, 1, 1)
-            predicted = self.scorer(context, goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1)
-            index = int(torch.argmin(predicted))
-            if float(predicted[index]) < best_distance:
-                best, best_distance = start + index, float(predicted[index])
-        return best
+        """The node the distance head finds nearest before the goal image."""
+        goal = torch.from_numpy(np.ascontiguousarray(self.goal_image)).permute(2, 0, 1)[None]
+        return int(np.argmin(self.localizer.distances_from_nodes(goal)))
 
     # -- per step ------------------------------------------------------------------------------------------
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
         """Localise, plan and drive towards the next subgoal image (or the goal image in ``direct`` mode)."""
-        from vint_adapt.data.transforms import frames_to_channels, normalize_frames
         from vint_adapt.evaluation.goals import batch_goal
 
         trace = self.episodes[-1]
         position, yaw = env.ego_pose()
         trace["positions"].append(np.asarray(position)[:2])
-        if not self._context:
-            self._context.extend([obs] * self.context)
-        else:
-            self._context.append(obs)
+        context = self.observe(obs)  # the new frame encoded once, for the localiser and the policy alike
         image = self.goal_image
-        # with the feature-cache stepper the new frame is encoded once, for the localiser and the policy alike
-        tokens = self.stepper.observe(obs) if self.stepper is not None else None
         if self.mode != "direct":
             started = time.perf_counter()
-            context = None if tokens is not None else normalize_frames(frames_to_channels(np.stack(self._context))[None])
-            node, distance = self._localize(context, tokens, position, yaw, self.last_node)
+            node, distance = self._localize(context, position, yaw, self.last_node)
             if self.last_node is not None and distance > self.relocalize_above:
-                node, distance = self._localize(context, tokens, position, yaw, None)  # lost: search the whole map
+                node, distance = self._localize(context, position, yaw, None)  # lost: search the whole map
             self.last_node = node
             path = plan(self.localizer.graph, node, self.goal_node) or [node]
             trace.setdefault("first_plan", list(path))
@@ -170,18 +149,16 @@ class NavigationPolicy(ModelPolicy):
             trace["subgoal"].append(subgoal)
             trace["path_nodes"].append(len(path))
         self.last_goal_frame = image
-        goal = batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1))
-        dist, actions = self.stepper.decide(goal) if tokens is not None else self.predict(obs, goal)
+        dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
         self.last_dist = float(dist.reshape(-1)[0])
         return actions[0, :, :2].double().numpy() * self.normalizer
 
-    def _localize(self, context: torch.Tensor | None, tokens: tuple[torch.Tensor, torch.Tensor] | None,
-                  position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
+    def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
         """(node, distance in frames) among the candidates around ``around`` (every node when None), from the
-        context frames or the stepper's tokens of them."""
+        context :meth:`observe` returned (or the pose, with ``localize=oracle``)."""
         if self.localize_with == "oracle":
             return self.pose_localizer.localize(position, yaw, around)
-        found = self.localizer.localize(context, around, context_tokens=tokens)
+        found = self.localizer.localize(context, around)
         return found.node, found.distance
 
     # -- measurement -----------------------------------------------------------------------------------------
@@ -212,7 +189,6 @@ class NavigationPolicy(ModelPolicy):
                        localize_ms=float(np.median(ms)) if ms else float("nan"),
                        steps=len(misses))
         return out
-
 
     def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:
         """``navigation.png``: the map over the town with the first episode navigated on it (in ``route`` mode
@@ -263,22 +239,18 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
     if mode == "graph" and not folder:  # route mode records its own chain per episode; direct needs none
         raise ValueError("policy=navigate needs topomap=<folder made by task=topomap> (or graph.mode=direct: the "
                          "far goal image without a map)")
-    model_policy, meta = make_policy(str(checkpoint), town, settings, waypoint_spacing)
-    if model_policy.goal != "image":
-        raise ValueError(f"checkpoint={checkpoint} takes '{model_policy.goal}' goals; navigating a map of image "
-                         "nodes needs a model with image goals")
     topomap = load_topomap(folder) if folder and mode == "graph" else empty_map()
     if folder and mode == "graph" and topomap.town != town.name:
         raise ValueError(f"topomap={folder} maps town '{topomap.town}', but the evaluation drives '{town.name}' "
                          f"(env=); build one with task=topomap env={town.name}")
-    metres_per_frame = float(town.cruise_speed) / float(model_policy.policy_hz)
-    policy = NavigationPolicy(model_policy.model, model_policy.spec, model_policy.normalizer, town.cruise_speed,
-                              topomap, mode=mode, localize=str(cfg.graph.localize), radius=int(cfg.graph.radius),
-                              close_threshold=float(cfg.graph.close_threshold),
-                              relocalize_above=float(cfg.graph.relocalize_above), metres_per_frame=metres_per_frame,
-                              node_every=int(cfg.graph.node_every),
-                              goal_name="image", policy_hz=model_policy.policy_hz,
-                              waypoint_spacing=int(round(model_policy.waypoint_dt * model_policy.policy_hz)))
+    policy, meta = make_policy(str(checkpoint), town, settings, waypoint_spacing, policy_class=NavigationPolicy,
+                               topomap=topomap, mode=mode, localize=str(cfg.graph.localize),
+                               radius=int(cfg.graph.radius), close_threshold=float(cfg.graph.close_threshold),
+                               relocalize_above=float(cfg.graph.relocalize_above),
+                               node_every=int(cfg.graph.node_every))
+    if policy.goal != "image":
+        raise ValueError(f"checkpoint={checkpoint} takes '{policy.goal}' goals; navigating a map of image "
+                         "nodes needs a model with image goals")
     return policy, {**meta, "topomap": str(folder) if folder else None}
 
 
