@@ -29,8 +29,14 @@ class ImageGoalEncoder(EfficientNet):
 
 
 @register_adapter("image")
-def build(token_dim: int = 512, encoder: str = "efficientnet-b0", late_fusion: bool = False) -> ImageGoalEncoder:
-    """Build the image goal-fusion encoder (``token_dim`` is set by ``compress_goal_enc``, not here)."""
+def build(token_dim: int = 512, encoder: str = "efficientnet-b0", late_fusion: bool = False, arch: str = "vint",
+          context_size: int = 5) -> torch.nn.Module:
+    """Build the image goal pathway of the model's architecture: ViNT's goal-fusion EfficientNet (``token_dim``
+    is set by ``compress_goal_enc``, not here), or GNM's MobileNetV2 over context and goal."""
+    if arch == "gnm":
+        from vint_adapt.model.gnm import GNMImageGoal
+
+        return GNMImageGoal(context_size)
     net = build_efficientnet(encoder, in_channels=3 if late_fusion else 6, cls=ImageGoalEncoder)
     net.late_fusion = late_fusion
     return net

@@ -1,4 +1,5 @@
-"""Benchmark closed-loop evaluation: policy steps per second (sim + goal + policy + 20 Hz controller).
+"""Benchmark closed-loop evaluation: policy steps per second (sim + goal + policy + 20 Hz controller; the
+episode reset untimed).
 
 Usage: ``python benchmarks/bench_eval.py [--town test] [--steps 40] [--repeats 5] [--out results.json]``
 
@@ -11,7 +12,9 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
 * ``vint_position_cached``: the full ViNT with the GPS adapter and position goals (cached stepper);
 * ``navigate_r4`` / ``navigate_r8``: the image-goal ViNT navigating a map (:mod:`vint_adapt.navigation.navigate`,
   a chain of route images, ``graph.mode=route``): each step localises among the nodes within 4 / 8 hops (9 / 17
-  candidates, one batched distance-head forward), plans and steps the policy; ``reset`` records the chain.
+  candidates, one batched forward that also gives the waypoints towards the subgoal), plans and drives;
+  ``reset`` records the chain. ``navigate_r4_every2`` / ``_every4`` localise every 2nd / 4th step only
+  (``graph.localize_every``), a policy step in between.
 """
 
 from __future__ import annotations
@@ -45,23 +48,28 @@ from vint_adapt.training.build import build_goal_encoder  # noqa: E402
 
 
 def make_runner(town: str, policy, steps: int, seed: int = 1000):
-    """A callable driving ``steps`` policy steps of one episode (restarting the same episode each call)."""
+    """(reset, run): ``reset`` starts the same episode again (untimed: a per-episode cost, e.g. a route
+    chain recorded); ``run`` drives ``steps`` policy steps of it."""
     config = load_town_config(town)
     settings = EvalConfig(route_length=400.0, stop_on_failure=False, pictures=False)
     env = make_env(config, settings)
     controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings)
     route = episode_route(env.town, seed, settings.route_length)
+    state = {}
 
-    def run() -> None:
-        obs, _ = env.reset(seed=seed, options={"route": route})
+    def reset() -> None:
+        state["obs"], _ = env.reset(seed=seed, options={"route": route})
         policy.reset(env)
         controller.reset()
+
+    def run() -> None:
+        obs = state["obs"]
         for _ in range(steps):
             position, yaw = env.ego_pose()
             controller.set_waypoints(policy.plan(env, obs), position, yaw)
             obs, *_ = env.drive(controller)
 
-    return run
+    return reset, run
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -83,12 +91,16 @@ def main(argv: list[str] | None = None) -> dict:
         "vint_image_cached": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed),
         "vint_image_plain": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, cache=False),
         "vint_position_cached": ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
-        **{f"navigate_r{radius}": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
-                                                    topomap=empty_map(), mode="route", radius=radius)
-           for radius in (4, 8)},
+        **{f"navigate_r{radius}" + (f"_every{every}" if every > 1 else ""):
+           NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
+                            mode="route", radius=radius, localize_every=every)
+           for radius, every in ((4, 1), (8, 1), (4, 2), (4, 4))},
     }
-    fns = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
-    timings = interleaved_medians(fns, repeats=args.repeats, warmup=1)
+    runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
+    fns = {name: run for name, (_, run) in runners.items()}
+    # settle=1: an untimed call of the same variant first, so its weights are warm in memory as in an evaluation
+    timings = interleaved_medians(fns, repeats=args.repeats, warmup=1, settle=1,
+                                  prepare={name: reset for name, (reset, _) in runners.items()})
     results = {
         "machine": {"device": device_name(torch.device("cpu")), "torch": torch.__version__,
                     "threads": torch.get_num_threads(), "load_average": load_average()},

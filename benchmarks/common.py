@@ -53,17 +53,20 @@ def matmul_gflops(device: torch.device, dtype: torch.dtype, n: int = 2048, repea
 
 def interleaved_medians(
     fns: dict[str, Callable[[], None]], repeats: int, warmup: int = 1, device: torch.device | None = None,
-    settle: int = 0,
+    settle: int = 0, prepare: dict[str, Callable[[], None]] | None = None,
 ) -> dict[str, dict[str, float]]:
     """Time each callable ``repeats`` times, round-robin (so load changes hit all variants alike).
 
     ``settle`` untimed calls precede each timed one: after another variant ran, the first call of a big
     training step re-faults the memory the other freed (glibc unmaps large blocks), which a training run,
-    stepping one model, does not pay. Returns ``{name: {"median_s", "min_s", "max_s", "n"}}``.
+    stepping one model, does not pay. ``prepare[name]``, where given, runs untimed before each call of
+    ``name`` (e.g. an episode reset, when the figure is a per-step cost). Returns ``{name: {"median_s", "min_s", "max_s", "n"}}``.
     """
     device = device or torch.device("cpu")
-    for fn in fns.values():
+    prepare = prepare or {}
+    for name, fn in fns.items():
         for _ in range(warmup):
+            prepare.get(name, lambda: None)()
             fn()
     sync(device)
     times: dict[str, list[float]] = {name: [] for name in fns}
@@ -71,6 +74,7 @@ def interleaved_medians(
         for name, fn in fns.items():
             for _ in range(settle):
                 fn()
+            prepare.get(name, lambda: None)()
             sync(device)
             t = time.perf_counter()
             fn()

@@ -159,6 +159,22 @@ def test_overwrite_replaces_the_whole_earlier_run(workspace: Path, finished_run:
     assert json.loads((run_dir / "train_summary.json").read_text())["seed"] == 5
 
 
+def test_skip_done_returns_a_finished_run_and_refuses_another(workspace: Path, tmp_path: Path) -> None:
+    """A sweep re-run with task.skip_done=true skips the jobs it finished; a folder of other settings is refused."""
+    run_dir = tmp_path / "straight"
+    job = ["task=evaluate", "policy=straight", "eval.episodes=1", "eval.max_steps=4", "eval.pictures=false",
+           f"hydra.run.dir={run_dir}"]
+    run_cli(*job, cwd=workspace)
+    before = _files(run_dir)
+    again = run_cli(*job, "task.skip_done=true", "task.resume=auto", cwd=workspace)
+    assert "already holds this run, finished" in again.stderr + again.stdout
+    ours = lambda files: {k: v for k, v in files.items() if not k.startswith(".hydra") and not k.endswith(".log")}  # noqa: E731
+    assert ours(_files(run_dir)) == ours(before)  # Hydra's own config copy and job log aside, nothing rewritten
+    other = run_cli(*job, "task.skip_done=true", "eval.max_steps=5", cwd=workspace, check=False)
+    assert other.returncode != 0 and "eval.max_steps (4 there, 5 now)" in other.stderr
+    assert _files(run_dir)["summary.json"] == before["summary.json"]
+
+
 # ------------------------------------------------------------------------------------------------- resume
 def test_a_second_job_on_a_held_run_folder_fails_at_once_and_touches_nothing(workspace: Path, finished_run: Path,
                                                                              tmp_path: Path) -> None:

@@ -55,8 +55,10 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert figures["goal_node_correct"] == 1.0 and figures["goal_node_error_m"] >= 0.0
     assert 0.0 <= figures["spl"] <= oracle["arrival_rate"] + 1e-9
 
-    learned = _navigate(workspace, tmp_path / "learned", model, f"topomap={val_map}", "eval.pictures=true")
+    learned = _navigate(workspace, tmp_path / "learned", model, f"topomap={val_map}", "eval.pictures=true",
+                        "graph.localize_every=4")
     assert learned["policy"] == "navigate (graph, model localisation)"
+    assert learned["policy_figures"]["steps"] == 32 and learned["policy_figures"]["localizations"] == 2 * 16 // 4
     from PIL import Image
 
     picture = Image.open(learned["files"]["navigation_png"])  # the map, the driven path, the localisation trace

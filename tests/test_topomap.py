@@ -93,6 +93,15 @@ def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() ->
         tokens = stepper.observe(frame)
     from_tokens = Localizer(stepper.model, topomap, batch_size=5).distances(tokens, nodes)
     np.testing.assert_allclose(from_tokens, plain, rtol=1e-3, atol=1e-3)
+    # the localisation's forward is the policy's: its actions towards a candidate are the step to that node's image
+    found = Localizer(stepper.model, topomap, batch_size=5).localize(tokens, around=3)
+    assert set(found.candidates) == {0, 1, 2, 3, 4, 5, 6, 7} and found.towards(len(topomap) - 1) is None
+    for node in (2, 7):
+        dist, actions = found.towards(node)
+        step_dist, step_actions = stepper.decide(localizer.node_images[node:node + 1])
+        assert dist == pytest.approx(float(step_dist), abs=1e-3) and dist == pytest.approx(plain[node], abs=1e-3)
+        torch.testing.assert_close(actions, step_actions, rtol=1e-3, atol=1e-3)
+        assert actions.abs().max() > 1e-3
 
 
 def test_saved_map_loads_back_the_same(tmp_path: Path) -> None:

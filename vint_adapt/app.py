@@ -31,6 +31,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from vint_adapt.run_folder import hold_run_dir
 
     with hold_run_dir(out):
+        done = finished_run(cfg, out) if cfg.task.skip_done else None
+        if done is not None:
+            log.info("task.skip_done: %s already holds this run, finished; its summary stands", out)
+            return done
         summary = run_in_folder(cfg, out)
         write_json(out / "summary.json", summary)
         if cfg.task.kind in ("train", "evaluate"):
@@ -40,14 +44,47 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     return summary
 
 
+# settings that do not change what a run computes: a finished run matches a re-run that differs only in them
+HOW_NOT_WHAT = ("task.resume", "task.skip_done", "task.overwrite", "paths.", "logger.", "trainer.enable_progress_bar")
+
+
+def finished_run(cfg: DictConfig, out: Path) -> dict[str, Any] | None:
+    """The summary of the finished run ``out`` holds when its record's configuration is ``cfg``'s (up to
+    :data:`HOW_NOT_WHAT`); None when the folder holds no finished run; a RunFolderError naming the settings
+    that differ when it holds another one."""
+    import json
+
+    from vint_adapt.records import flatten, read_record
+    from vint_adapt.run_folder import RunFolderError
+
+    record = read_record(out)
+    if record is None or not (out / "summary.json").is_file():
+        return None
+    current = flatten(OmegaConf.to_container(cfg, resolve=True), "config.")
+    stored = {key: value for key, value in record.items() if key.startswith("config.")}
+    differ = sorted(key[len("config."):] for key in set(current) | set(stored)
+                    if current.get(key) != stored.get(key) and not key[len("config."):].startswith(HOW_NOT_WHAT))
+    if differ:
+        shown = ", ".join(f"{key} ({stored.get('config.' + key)!r} there, {current.get('config.' + key)!r} now)"
+                          for key in differ[:6])
+        raise RunFolderError(f"task.skip_done: {out} holds a finished run of other settings: {shown}"
+                             f"{' ...' if len(differ) > 6 else ''}; write this run elsewhere (hydra.run.dir=) or "
+                             "replace that one with task.overwrite=true")
+    return json.loads((out / "summary.json").read_text())
+
+
 def run_in_folder(cfg: DictConfig, out: Path) -> dict[str, Any]:
-    """A train, evaluate or topomap job in its (held) run folder; returns its summary."""
+    """A train, evaluate, topomap or simclr job in its (held) run folder; returns its summary."""
     if cfg.task.kind == "train":
         from vint_adapt.train import run_training
 
         summary = run_training(cfg, out)
         if cfg.task.evaluate_after:
             summary["evaluation"] = evaluate(cfg, checkpoint=summary["model_path"])
+    elif cfg.task.kind == "simclr":  # claims its folder itself, as training does (it resumes alike)
+        from vint_adapt.training.simclr import run_simclr
+
+        summary = run_simclr(cfg, out)
     else:
         from vint_adapt.run_folder import claim_run_dir
 

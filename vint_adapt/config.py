@@ -28,6 +28,7 @@ class TaskKind(StrEnum):
     collect = "collect"
     evaluate = "evaluate"
     topomap = "topomap"
+    simclr = "simclr"  # a self-supervised encoder for backbone.encoder_init=simclr (vint_adapt/training/simclr.py)
 
 
 class Init(StrEnum):
@@ -80,6 +81,12 @@ class BackboneConfig(ViNTConfig):
     # cached output of the pretrain recipe" (made on demand when task.auto_pretrain is true)
     checkpoint: Optional[str] = None
     fast: bool = True  # swap in the numerically equivalent fast kernels (same keys, same outputs)
+    # vint | gnm: GNM (vint_adapt/model/gnm.py) reads context_size, len_traj_pred, learn_angle and
+    # obs_encoding_size (1024 in its release) and ignores the Transformer's settings
+    arch: str = "vint"
+    # task.init=scratch: where the EfficientNet encoders start: scratch | simclr (task=simclr's output, made on
+    # demand) | file:<a local encoder state_dict, e.g. ImageNet weights> (vint_adapt/model/encoder_init.py)
+    encoder_init: str = "scratch"
 
 
 @dataclass
@@ -156,9 +163,13 @@ class TaskConfig:
     freeze: List[str] = field(default_factory=list)
     auto_pretrain: bool = True  # make the pretrain backbone on demand when none is configured (nor shipped)
     pretrain_recipe: str = "pretrain"  # the recipe (conf/task/) such an on-demand pretraining runs
+    simclr_recipe: str = "simclr"  # the recipe backbone.encoder_init=simclr runs on demand (when not cached)
     evaluate_after: bool = True
     resume: Optional[str] = None  # a Lightning .ckpt to resume from, or "auto" (last.ckpt of this run dir)
     overwrite: bool = False  # a run folder that holds a run: delete its outputs and start again (else refused)
+    # a run folder that holds this very run, finished: return its summary instead of running it again (a sweep
+    # re-run with task.resume=auto task.skip_done=true resumes its unfinished jobs and skips its finished ones)
+    skip_done: bool = False
 
 
 @dataclass
@@ -208,6 +219,19 @@ class GraphConfig:
     radius: int = 4  # [hops] candidates around the last localised node
     close_threshold: float = 3.0  # [frames] nearer than this, the next node of the path becomes the subgoal
     relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map
+    # localise every n-th policy step; between, the distance to the localised node counts down a frame a step
+    localize_every: int = 1
+
+
+@dataclass
+class SimCLRConfig:
+    """``task=simclr``'s objective: NT-Xent over two random views of each frame (vint_adapt/training/simclr.py)."""
+
+    temperature: float = 0.2
+    projection_dim: int = 128
+    crop_scale: float = 0.5  # a view's crop covers this much of the frame's area, or more
+    flip: float = 0.5  # probability of a horizontal flip
+    colour_jitter: float = 0.6  # data/augment.py's colour transforms at this strength
 
 
 @dataclass
@@ -231,6 +255,7 @@ class Config:
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     graph: GraphConfig = field(default_factory=GraphConfig)
+    simclr: SimCLRConfig = field(default_factory=SimCLRConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
@@ -295,7 +320,10 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("eval.min_speed", _non_negative, ">= 0"),
     ("graph.node_every", _positive, ">= 1"), ("graph.shortcut_threshold", _non_negative, ">= 0"),
     ("graph.radius", _non_negative, ">= 0"), ("graph.close_threshold", _non_negative, ">= 0"),
-    ("graph.relocalize_above", _non_negative, ">= 0"),
+    ("graph.relocalize_above", _non_negative, ">= 0"), ("graph.localize_every", _positive, ">= 1"),
+    ("simclr.temperature", _positive, "> 0"), ("simclr.projection_dim", _positive, ">= 1"),
+    ("simclr.crop_scale", lambda v: 0 < v <= 1, "in (0, 1]"), ("simclr.flip", _unit_interval, "in [0, 1]"),
+    ("simclr.colour_jitter", _unit_interval, "in [0, 1]"),
 )
 
 
@@ -359,6 +387,7 @@ def check_writable(path: str | Path, key: str) -> None:
 def validate(cfg: Any) -> None:
     """Check, before any work starts, what the schema types cannot express: choices, bounds, unknown keys,
     and that the shared cache can be written."""
+    from vint_adapt.model.encoder_init import check_encoder_init
     from vint_adapt.sim.towns import CAMERAS
 
     if cfg.data.camera is not None:
@@ -368,6 +397,14 @@ def validate(cfg: Any) -> None:
     if cfg.data.hours is not None and cfg.data.fraction is not None:
         raise ValueError("set at most one of data.hours and data.fraction")
     check_bounds(cfg)
-    check_known_keys(cfg, check_trainer=cfg.task.kind == "train")
-    if cfg.task.kind in ("train", "collect", "topomap"):
+    check_encoder_init(cfg.backbone.encoder_init)
+    check_choice(cfg.backbone.arch, ("vint", "gnm"), "backbone.arch")
+    if cfg.backbone.arch == "gnm" and (cfg.lora.enabled or cfg.backbone.encoder_init != "scratch"):
+        raise ValueError("backbone.arch=gnm takes neither LoRA nor backbone.encoder_init (both act on ViNT's "
+                         "Transformer and EfficientNets)")
+    if cfg.backbone.encoder_init != "scratch" and cfg.task.kind == "train" and cfg.task.init != "scratch":
+        raise ValueError(f"backbone.encoder_init={cfg.backbone.encoder_init} starts the encoders of a "
+                         f"task.init=scratch run; task '{cfg.task.name}' starts from a whole pretrained backbone")
+    check_known_keys(cfg, check_trainer=cfg.task.kind in ("train", "simclr"))
+    if cfg.task.kind in ("train", "collect", "topomap", "simclr"):
         check_writable(cfg.paths.cache_dir, "paths.cache_dir")

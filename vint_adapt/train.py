@@ -18,6 +18,7 @@ from lightning.pytorch.utilities import rank_zero_only
 from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.atomic import atomic_write, remove_temporaries, write_json, write_text
+from vint_adapt.checkpoint import CheckpointError, load_checkpoint
 from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
@@ -50,8 +51,6 @@ def pretrained_backbone(cfg: DictConfig) -> str:
     """
     if cfg.backbone.checkpoint:
         return str(cfg.backbone.checkpoint)
-    from hydra import compose
-
     from vint_adapt.backbones import shipped_backbone
 
     shipped = shipped_backbone(architecture(cfg.backbone))
@@ -61,34 +60,58 @@ def pretrained_backbone(cfg: DictConfig) -> str:
 
     overrides = [f"task={cfg.task.pretrain_recipe}"] + [
         f"backbone.{key}={value}" for key, value in architecture(cfg.backbone).items()
-    ] + [f"paths.cache_dir={cfg.paths.cache_dir}"]
+    ]
+    return recipe_output(cfg, overrides, MODEL_FILE, "a pretrained backbone", "backbone.checkpoint=<official "
+                         "vint.pth or model.pt>")
+
+
+def simclr_encoder(cfg: DictConfig) -> str:
+    """The encoder file of ``backbone.encoder_init=simclr``: the cached output of ``task.simclr_recipe`` for this
+    EfficientNet, made now when ``task.auto_pretrain``."""
+    overrides = [f"task={cfg.task.simclr_recipe}", f"backbone.obs_encoder={cfg.backbone.obs_encoder}"]
+    from vint_adapt.training.simclr import ENCODER_FILE
+
+    return recipe_output(cfg, overrides, ENCODER_FILE, "a SimCLR encoder", "backbone.encoder_init=file:<encoder.pt>")
+
+
+def recipe_output(cfg: DictConfig, overrides: list[str], filename: str, what: str, instead: str) -> str:
+    """The file ``filename`` of the recipe run that ``overrides`` compose, cached in ``paths.cache_dir/backbones``
+    under a hash of its settings; run now (resumable) when missing and ``task.auto_pretrain`` allows, else a
+    FileNotFoundError naming the command and the ``instead`` setting."""
+    from hydra import compose
+
+    overrides = [*overrides, f"paths.cache_dir={cfg.paths.cache_dir}"]
     pre_cfg = compose(config_name="config", overrides=overrides)
-    key = pretrain_key(pre_cfg)
-    out_dir = Path(cfg.paths.cache_dir) / "backbones" / f"pretrain-{key}"
-    path = out_dir / MODEL_FILE
+    kind = "simclr" if pre_cfg.task.kind == "simclr" else "pretrain"
+    out_dir = Path(cfg.paths.cache_dir) / "backbones" / f"{kind}-{pretrain_key(pre_cfg)}"
+    path = out_dir / filename
     if path.is_file():
-        log.info("using cached pretrained backbone %s", path)
+        log.info("using cached %s %s", what, path)
         return str(path)
     command = "python -m vint_adapt " + " ".join(overrides)
     if not cfg.task.auto_pretrain:
         raise FileNotFoundError(
-            f"task '{cfg.task.name}' needs a pretrained backbone and none is configured. Set "
-            f"backbone.checkpoint=<official vint.pth or model.pt>, or make one with:\n  {command}\n"
-            f"(or allow task.auto_pretrain=true to make it now into {out_dir})"
+            f"task '{cfg.task.name}' needs {what} and none is configured. Set {instead}, or make one with:\n"
+            f"  {command}\n(or allow task.auto_pretrain=true to make it now into {out_dir})"
         )
-    log.info("no pretrained backbone configured: running the pretrain recipe now (%s); the result is cached in %s",
-             command, out_dir)
-    pre_cfg.task.resume = "auto"  # an on-demand pretraining killed earlier continues from its last checkpoint
-    result = run_training(pre_cfg, out_dir)
-    return result["model_path"]
+    log.info("no %s configured: running its recipe now (%s); the result is cached in %s", what, command, out_dir)
+    pre_cfg.task.resume = "auto"  # an on-demand run killed earlier continues from its last checkpoint
+    if kind == "simclr":
+        from vint_adapt.training.simclr import run_simclr
+
+        return run_simclr(pre_cfg, out_dir)["encoder_path"]
+    return run_training(pre_cfg, out_dir)["model_path"]
 
 
 def pretrain_key(pre_cfg: DictConfig) -> str:
     """A short hash of everything that determines the pretrain recipe's result."""
-    relevant = {k: OmegaConf.to_container(pre_cfg[k], resolve=True) for k in ("backbone", "data", "optim", "trainer")}
+    sections = ("backbone", "data", "optim", "trainer") + (("simclr",) if pre_cfg.task.kind == "simclr" else ())
+    relevant = {k: OmegaConf.to_container(pre_cfg[k], resolve=True) for k in sections}
     relevant["env"] = OmegaConf.to_container(pre_cfg.env, resolve=True) if pre_cfg.env is not None else None
     relevant["seed"] = pre_cfg.seed
     relevant["backbone"].pop("fast", None)
+    if relevant["backbone"].get("encoder_init") == "scratch":  # the default: keys made before it existed hold
+        relevant["backbone"].pop("encoder_init")
     return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
@@ -107,12 +130,22 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     spec = goal_spec(cfg)
     model = build_vint(architecture(cfg.backbone), spec)
     base, new_adapter = None, True
+    if cfg.backbone.encoder_init != "scratch":  # task.init=scratch (validated): start the encoders elsewhere
+        from vint_adapt.model.encoder_init import FILE_PREFIX, init_encoders
+
+        init = cfg.backbone.encoder_init
+        source = init[len(FILE_PREFIX):] if init.startswith(FILE_PREFIX) else simclr_encoder(cfg)
+        log.info("encoders %s start from %s (backbone.encoder_init=%s)", init_encoders(model, source), source, init)
     if cfg.task.init == "pretrained":
         base = pretrained_backbone(cfg)
+        check_same_architecture(base, architecture(cfg.backbone))
         missing, unexpected, goal_loaded = load_weights(model, base, strict=False, goal_adapter=spec["name"])
         new_adapter = not goal_loaded
-        if missing or unexpected:
-            log.warning("loading %s: missing keys %s, unexpected keys %s", base, missing, unexpected)
+        if missing:  # the file does not hold this model: training on would start most of it from random
+            raise CheckpointError(f"{base} lacks {len(missing)} of this model's keys ({', '.join(missing[:4])}, ...); "
+                                  "is it a file of another architecture (backbone.*)?")
+        if unexpected:
+            log.warning("loading %s: unexpected keys %s", base, unexpected)
     freeze(model, cfg.task.freeze)
     if cfg.backbone.fast:
         from vint_adapt.model.fast import optimize_for_speed
@@ -130,6 +163,23 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     return trainable, model, spec, base
 
 
+def check_same_architecture(path: str, arch: dict[str, Any]) -> None:
+    """Fail, naming the settings, when the model file ``path`` records another architecture than ``arch``
+    (the run's ``backbone.*``); official files record none and are checked key by key on loading."""
+    try:
+        recorded = load_checkpoint(path).get("model_config")
+    except CheckpointError:
+        return
+    if not recorded:
+        return
+    recorded, arch = {"arch": "vint", **recorded}, {"arch": "vint", **arch}
+    differ = [f"backbone.{key}={recorded[key]}" for key in sorted(set(recorded) & set(arch))
+              if recorded[key] != arch[key]]
+    if differ:
+        raise CheckpointError(f"{path} holds a model of another architecture than this run's; to adapt it, set "
+                              f"{' '.join(differ)}")
+
+
 def frozen_obs_features(
     cfg: DictConfig, model: ViNT, train: list, val: list
 ) -> tuple[torch.Tensor | None, tuple[list[int], list[int]] | None]:
@@ -141,7 +191,9 @@ def frozen_obs_features(
     """
     from vint_adapt.model.freezing import is_frozen
 
-    if not (is_frozen(model.obs_encoder) and cfg.data.feature_cache and not cfg.lora.enabled):
+    # a GNM's encoder sees its frames stacked, never one at a time: nothing per frame to cache
+    if not (isinstance(model, ViNT) and is_frozen(model.obs_encoder) and cfg.data.feature_cache
+            and not cfg.lora.enabled):
         return None, None
     from vint_adapt.model.feature_cache import FrameFeatureCache
 

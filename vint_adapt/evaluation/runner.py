@@ -187,7 +187,7 @@ class ModelPolicy(Policy):
         self.policy_hz = int(policy_hz)
         self.waypoint_dt = int(waypoint_spacing) / self.policy_hz
         self.stepper = None
-        if cache:
+        if cache and hasattr(model, "encode_frames"):  # a ViNT (a GNM encodes its frames stacked, never alone)
             try:
                 from vint_adapt.inference import ViNTPolicy
 

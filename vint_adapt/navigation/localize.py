@@ -27,6 +27,15 @@ class Localization:
     distance: float
     candidates: np.ndarray
     distances: np.ndarray
+    actions: torch.Tensor | None = None  # [candidates, H, 4 or 2]: the policy's output towards each candidate
+
+    def towards(self, node: int) -> tuple[float, torch.Tensor] | None:
+        """(predicted distance, the policy's normalised actions ``[1, H, 4 or 2]``) towards candidate ``node`` from
+        this context (the same forward that scored it), or None when ``node`` was not a candidate."""
+        where = np.flatnonzero(self.candidates == node)
+        if self.actions is None or not len(where):
+            return None
+        return float(self.distances[where[0]]), self.actions[int(where[0])][None]
 
 
 class Localizer:
@@ -50,9 +59,16 @@ class Localizer:
         near = nx.single_source_shortest_path_length(self.hops, around, cutoff=self.radius)
         return np.array(sorted(near))
 
-    @torch.no_grad()
     def distances(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], nodes: np.ndarray) -> np.ndarray:
-        """Predicted frames from the current context to each node's image.
+        """Predicted frames from the current context to each node's image (:meth:`score`'s distances)."""
+        return self.score(context, nodes)[0]
+
+    @torch.no_grad()
+    def score(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], nodes: np.ndarray
+              ) -> tuple[np.ndarray, torch.Tensor | None]:
+        """(predicted frames ``[N]``, normalised actions ``[N, H, 4 or 2]``, None for a distance-only model) from
+        the current context towards each node's image: one forward gives both, so a navigator driving to a
+        candidate needs no second one.
 
         ``context``: the normalised stacked frames ``[1, 3(P+1), H, W]``, or their (observation tokens
         ``[1, P+1, D]``, current frame ``[1, 3, H, W]``) as :meth:`vint_adapt.inference.ViNTPolicy.observe`
@@ -67,18 +83,21 @@ class Localizer:
             if shared is not None:
                 features, current = shared
                 tokens = (encode_observation_features(self.model, features), current)
-        out = []
+        dists, actions = [], []
         for start in range(0, len(nodes), self.batch_size):
             chunk = torch.as_tensor(nodes[start:start + self.batch_size])
             goals = self.node_images[chunk]
             if tokens is None:
-                dist = self.model(context.expand(len(chunk), -1, -1, -1), goals)[0]
+                dist, act = self.model(context.expand(len(chunk), -1, -1, -1), goals)
             else:
                 observed, current = tokens
                 goal_tokens = self.model.goal_token(current.expand(len(chunk), -1, -1, -1), goals)
-                dist = self.model.decode(torch.cat([observed.expand(len(chunk), -1, -1), goal_tokens], dim=1))[0]
-            out.append(dist.float().reshape(-1))
-        return torch.cat(out).double().numpy()
+                dist, act = self.model.decode(torch.cat([observed.expand(len(chunk), -1, -1), goal_tokens], dim=1))
+            dists.append(dist.float().reshape(-1))
+            actions.append(act)
+        # a distance-only model (no waypoints) gives None actions
+        acts = None if any(a is None for a in actions) else torch.cat(actions).float()
+        return torch.cat(dists).double().numpy(), acts
 
     @torch.no_grad()
     def distances_from_nodes(self, goal: torch.Tensor) -> np.ndarray:
@@ -109,9 +128,9 @@ class Localizer:
                  ) -> Localization:
         """The candidate node predicted nearest to the context (as :meth:`distances` takes it)."""
         nodes = self.candidates(around)
-        distances = self.distances(context, nodes)
+        distances, actions = self.score(context, nodes)
         best = int(np.argmin(distances))
-        return Localization(int(nodes[best]), float(distances[best]), nodes, distances)
+        return Localization(int(nodes[best]), float(distances[best]), nodes, distances, actions)
 
 
 def plan(graph: Any, start: int, goal: int) -> list[int] | None:

@@ -71,7 +71,7 @@ class NavigationPolicy(ModelPolicy):
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float, *,
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
                  close_threshold: float = 3.0, relocalize_above: float = 15.0, node_every: int = 8,
-                 **kwargs: Any) -> None:
+                 localize_every: int = 1, **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
         if localize not in LOCALIZERS:
@@ -79,7 +79,9 @@ class NavigationPolicy(ModelPolicy):
         super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
         self.topomap, self.mode, self.localize_with = topomap, mode, localize
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
-        self.node_every = int(node_every)
+        self.node_every, self.localize_every = int(node_every), int(localize_every)
+        if self.localize_every < 1:
+            raise ValueError(f"graph.localize_every must be >= 1, got {localize_every}")
         self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
         # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
         self.scorer = self.stepper.model if self.stepper is not None else model
@@ -111,6 +113,7 @@ class NavigationPolicy(ModelPolicy):
         else:
             self.goal_node = true_goal if self.localize_with == "oracle" else self._goal_node_from_image()
         self.last_node: int | None = None
+        self.last_distance, self.since_localized, self.path = 0.0, 0, [self.goal_node]
         self.episodes.append({"goal_node": self.goal_node, "true_goal_node": true_goal,
                               "goal_node_error_m": float(np.linalg.norm(self.topomap.pose[self.goal_node, :2]
                                                                         - np.asarray(end_world)[:2])),
@@ -124,53 +127,70 @@ class NavigationPolicy(ModelPolicy):
 
     # -- per step ------------------------------------------------------------------------------------------
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
-        """Localise, plan and drive towards the next subgoal image (or the goal image in ``direct`` mode)."""
-        from vint_adapt.evaluation.goals import batch_goal
-
+        """Localise (every ``localize_every``-th step), plan and drive towards the next subgoal image (or the goal
+        image in ``direct`` mode)."""
         trace = self.episodes[-1]
         position, yaw = env.ego_pose()
         trace["positions"].append(np.asarray(position)[:2])
         context = self.observe(obs)  # the new frame encoded once, for the localiser and the policy alike
-        image = self.goal_image
-        if self.mode != "direct":
+        if self.mode == "direct":
+            return self._drive(self.goal_image)
+        found = None
+        if self.last_node is None or self.since_localized + 1 >= self.localize_every:
             started = time.perf_counter()
-            node, distance = self._localize(context, position, yaw, self.last_node)
-            if self.last_node is not None and distance > self.relocalize_above:
-                node, distance = self._localize(context, position, yaw, None)  # lost: search the whole map
-            self.last_node = node
-            path = plan(self.localizer.graph, node, self.goal_node) or [node]
-            trace.setdefault("first_plan", list(path))
-            subgoal = next_subgoal(path, distance, self.close_threshold)
-            if subgoal != self.goal_node:
-                image = self.topomap.images[subgoal]
+            found = self._localize(context, position, yaw, self.last_node)
+            if self.last_node is not None and found[1] > self.relocalize_above:
+                found = self._localize(context, position, yaw, None)  # lost: search the whole map
+            self.last_node, self.last_distance, self.since_localized = found[0], found[1], 0
+            self.path = plan(self.localizer.graph, self.last_node, self.goal_node) or [self.last_node]
+            trace.setdefault("first_plan", list(self.path))
             trace["localize_ms"].append(1000.0 * (time.perf_counter() - started))
-            trace["node"].append(node)
-            trace["true_node"].append(nearest_node(self.topomap, position, yaw))
-            trace["subgoal"].append(subgoal)
-            trace["path_nodes"].append(len(path))
+        else:  # between localisations: the car has come one frame nearer the localised node per step
+            self.since_localized += 1
+        distance = self.last_distance - self.since_localized
+        subgoal = next_subgoal(self.path, distance, self.close_threshold)
+        trace["node"].append(self.last_node)
+        trace["true_node"].append(nearest_node(self.topomap, position, yaw))
+        trace["subgoal"].append(subgoal)
+        trace["path_nodes"].append(len(self.path))
+        if subgoal == self.goal_node:  # the last hop: the goal image itself
+            return self._drive(self.goal_image)
+        scored = found[2] if found is not None else None
+        return self._drive(self.topomap.images[subgoal], None if scored is None else scored.towards(subgoal))
+
+    def _drive(self, image: np.ndarray, scored: tuple[float, torch.Tensor] | None = None) -> np.ndarray:
+        """Waypoints towards a goal image: the localiser's (distance, actions) when its forward already scored
+        this image from this context, else a policy step."""
+        from vint_adapt.evaluation.goals import batch_goal
+
         self.last_goal_frame = image
-        dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
-        self.last_dist = float(dist.reshape(-1)[0])
+        if scored is None:
+            dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
+            scored = float(dist.reshape(-1)[0]), actions
+        self.last_dist, actions = scored
         return actions[0, :, :2].double().numpy() * self.normalizer
 
-    def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None) -> tuple[int, float]:
-        """(node, distance in frames) among the candidates around ``around`` (every node when None), from the
-        context :meth:`observe` returned (or the pose, with ``localize=oracle``)."""
+    def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None
+                  ) -> tuple[int, float, Any]:
+        """(node, distance in frames, the model's :class:`Localization` or None) among the candidates around
+        ``around`` (every node when None), from the context :meth:`observe` returned (or the pose, with
+        ``localize=oracle``)."""
         if self.localize_with == "oracle":
-            return self.pose_localizer.localize(position, yaw, around)
+            return (*self.pose_localizer.localize(position, yaw, around), None)
         found = self.localizer.localize(context, around)
-        return found.node, found.distance
+        return found.node, found.distance, found
 
     # -- measurement -----------------------------------------------------------------------------------------
     def figures(self, results: list[Any]) -> dict[str, Any]:
         """Localisation and path figures of the evaluated episodes: the localised node within 2 hops of the truly
-        nearest one (share of steps), the goal node (the share of episodes where it is the node truly nearest to
+        nearest one (share of steps; between localisations, the last localised node), the goal node (the share of episodes where it is the node truly nearest to
         the goal, and its distance from the goal), the localisation time, and the SPL (arrived x route length /
         max(route length, distance driven))."""
         import networkx as nx
 
         arrived = [r.arrived for r in results]
-        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "nodes": len(self.topomap)}
+        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "nodes": len(self.topomap),
+                               "localize_every": self.localize_every}
         if arrived:
             spl = []
             for episode, done in zip(self.episodes, arrived):
@@ -187,7 +207,7 @@ class NavigationPolicy(ModelPolicy):
             ms = [m for e in self.episodes for m in e["localize_ms"]]
             out.update(localized_within_2_nodes=float(np.mean(np.asarray(misses) <= 2)) if misses else float("nan"),
                        localize_ms=float(np.median(ms)) if ms else float("nan"),
-                       steps=len(misses))
+                       steps=len(misses), localizations=len(ms))
         return out
 
     def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:
@@ -247,7 +267,7 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
                                topomap=topomap, mode=mode, localize=str(cfg.graph.localize),
                                radius=int(cfg.graph.radius), close_threshold=float(cfg.graph.close_threshold),
                                relocalize_above=float(cfg.graph.relocalize_above),
-                               node_every=int(cfg.graph.node_every))
+                               node_every=int(cfg.graph.node_every), localize_every=int(cfg.graph.localize_every))
     if policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")

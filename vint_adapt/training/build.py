@@ -17,26 +17,35 @@ from vint_adapt.checkpoint import (
     save_checkpoint,
 )
 from vint_adapt.model.config import FREEZE_GROUPS
+from vint_adapt.model.gnm import GNM, GNMConfig
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT, ViNTConfig
 from vint_adapt.registry import get_adapter
 
 ARCH_KEYS = tuple(ViNTConfig.__dataclass_fields__)
+GNM_KEYS = tuple(key for key in GNMConfig.__dataclass_fields__ if key != "arch")
+ARCHITECTURES = ("vint", "gnm")  # backbone.arch
 
 
 def architecture(backbone_cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """The ViNT constructor arguments out of a ``backbone`` config node."""
+    """The model's constructor arguments out of a ``backbone`` config node: ViNT's, or with ``arch: gnm``
+    GNM's (the key is only there for GNM, so ViNT files and records made before it keep matching)."""
+    if backbone_cfg.get("arch", "vint") == "gnm":
+        return {"arch": "gnm", **{key: backbone_cfg[key] for key in GNM_KEYS}}
     return {key: backbone_cfg[key] for key in ARCH_KEYS}
 
 
-def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: ViNT | ViNTConfig) -> nn.Module:
-    """Build registered goal adapter ``name`` for a model (a ViNT or its config).
+def build_goal_encoder(name: str, kwargs: Mapping[str, Any], model: nn.Module | ViNTConfig | GNMConfig) -> nn.Module:
+    """Build registered goal adapter ``name`` for a model (a ViNT or GNM, or its config).
 
     Every builder is called alike: of the model's token size (``token_dim``), observation encoder
-    (``encoder``) and fusion (``late_fusion``) it gets those its signature names, plus ``kwargs``.
+    (``encoder``), fusion (``late_fusion``), architecture (``arch``) and context (``context_size``) it gets
+    those its signature names, plus ``kwargs``.
     """
     builder = get_adapter(name)
-    config = model.config if isinstance(model, ViNT) else model
-    context = {"token_dim": config.obs_encoding_size, "encoder": config.obs_encoder, "late_fusion": config.late_fusion}
+    config = getattr(model, "config", model)
+    context = {"token_dim": config.obs_encoding_size, "encoder": getattr(config, "obs_encoder", None),
+               "late_fusion": getattr(config, "late_fusion", False), "arch": getattr(config, "arch", "vint"),
+               "context_size": config.context_size}
     accepted = inspect.signature(builder).parameters
     return builder(**{k: v for k, v in context.items() if k in accepted and k not in kwargs}, **kwargs)
 
@@ -57,10 +66,16 @@ def read_weights(path: str | Path) -> tuple[Mapping[str, Any], str]:
     return payload["state_dict"], (payload.get("goal_encoder") or {}).get("name") or OFFICIAL_GOAL_ADAPTER
 
 
-def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> ViNT:
-    """A ViNT with constructor arguments ``config`` and the goal adapter ``{"name", "kwargs"}`` built in."""
+def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> ViNT | GNM:
+    """A model with constructor arguments ``config`` (a ViNT's, or a GNM's with ``arch: gnm``) and the goal
+    adapter ``{"name", "kwargs"}`` built in."""
+    kwargs = goal_encoder.get("kwargs") or {}
+    if config.get("arch", "vint") == "gnm":
+        gnm = GNMConfig(**config)
+        return GNM(**{key: config[key] for key in GNM_KEYS},
+                   goal_encoder=build_goal_encoder(goal_encoder["name"], kwargs, gnm))
     arch = ViNTConfig(**config)
-    return ViNT(**config, goal_encoder=build_goal_encoder(goal_encoder["name"], goal_encoder.get("kwargs") or {}, arch))
+    return ViNT(**config, goal_encoder=build_goal_encoder(goal_encoder["name"], kwargs, arch))
 
 
 def load_weights(model: ViNT, path: str | Path, strict: bool = False,

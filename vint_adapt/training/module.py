@@ -59,6 +59,25 @@ def make_adamw(groups: list[dict[str, Any]], lr: float, weight_decay: float) -> 
     return torch.optim.AdamW(groups, lr=lr, weight_decay=weight_decay, fused=fused or None)
 
 
+def with_schedule(optimizer: torch.optim.Optimizer, optim: Any, trainer: pl.Trainer) -> Any:
+    """``configure_optimizers``' answer for ``optimizer`` under ``optim.schedule``: the optimizer alone
+    (constant), or with the per-step linear-warmup cosine decay over the trainer's whole run."""
+    if optim.schedule == "constant":
+        return optimizer
+    total = max(1, int(trainer.estimated_stepping_batches))
+    # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
+    # stops the run first (800 steps "of" 1000 epochs made every warmup 0 steps)
+    batches = trainer.num_training_batches
+    steps_per_epoch = max(1, math.ceil(batches / trainer.accumulate_grad_batches)
+                          if math.isfinite(batches) else math.ceil(total / max(1, trainer.max_epochs or 1)))
+    warmup = int(round(optim.warmup_epochs * steps_per_epoch))
+    warmup = min(warmup, total // 2)  # short runs still reach the peak LR
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda step: warmup_cosine(step, warmup, total, optim.min_lr_ratio)
+    )
+    return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
+
+
 class NonFiniteLossError(FloatingPointError):
     """Training produced a NaN/inf loss; the run stops and the last good checkpoint is kept."""
 
@@ -260,17 +279,4 @@ class ViNTModule(pl.LightningModule):
         if not groups:
             raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
         optimizer = make_adamw(groups, lr=optim.lr, weight_decay=optim.weight_decay)
-        if optim.schedule == "constant":
-            return optimizer
-        total = max(1, int(self.trainer.estimated_stepping_batches))
-        # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
-        # stops the run first (800 steps "of" 1000 epochs made every warmup 0 steps)
-        batches = self.trainer.num_training_batches
-        steps_per_epoch = max(1, math.ceil(batches / self.trainer.accumulate_grad_batches)
-                              if math.isfinite(batches) else math.ceil(total / max(1, self.trainer.max_epochs or 1)))
-        warmup = int(round(optim.warmup_epochs * steps_per_epoch))
-        warmup = min(warmup, total // 2)  # short runs still reach the peak LR
-        scheduler = torch.optim.lr_scheduler.LambdaLR(
-            optimizer, lambda step: warmup_cosine(step, warmup, total, optim.min_lr_ratio)
-        )
-        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
+        return with_schedule(optimizer, optim, self.trainer)
