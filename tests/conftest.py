@@ -82,8 +82,8 @@ def workspace(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def tiny_backbone(workspace: Path) -> Path:
-    """A tiny ViNT 'pretrained' for 2 steps by ``task=pretrain`` (the shipped recipe: window groups, colour
-    jitter) on two of its generated source towns (model.pt path)."""
+    """A tiny ViNT 'pretrained' for 2 steps by ``task=pretrain`` (the shipped recipe: window groups) on two of
+    its generated source towns (model.pt path)."""
     run_dir = workspace / "pretrain_run"
     # seed 1: a different random init from the scratch runs (seed 0) of the tests
     run_cli("task=pretrain", *TINY, "data.towns=[generated:0-1]", "seed=1", f"hydra.run.dir={run_dir}",

@@ -2,7 +2,7 @@
 # Pretraining from scratch on generated source towns: the recipe of the shipped foundation backbone (the
 # released ViNT weights cannot be downloaded here). 40 generated towns x 0.125 h = 5 h of driving, image goals
 # with negatives, 20,000 AdamW steps of 16 windows (lr 5e-4, cosine, ~1,000 warmup steps), in runs of 8
-# consecutive windows whose shared frames are encoded once (data.window_group), mild colour jitter.
+# consecutive windows whose shared frames are encoded once (data.window_group), no colour jitter.
 # Resume an interrupted run with the same command and task.resume=auto.
 task:
   name: pretrain
@@ -17,7 +17,9 @@ data:
   towns: [generated:0-39]
   pool_hours: 0.125
   window_group: 8
-  colour_jitter: 0.3
+  # none: jitter held the distance head at a constant guess (paired probe, results/README.md session 9); the
+  # shipped backbone ran 0.3 for its first 10,000 steps and 0 after (its record in vint_adapt/weights/)
+  colour_jitter: 0.0
 optim:
   lr: 5e-4
   schedule: cosine
