@@ -2,7 +2,7 @@
 # Set up (if needed) and run the main job end to end on the built-in highway-env domain:
 # collect target-town driving -> GPS-goal adaptation of the pretrained backbone -> closed-loop evaluation in the
 # held-out test town. Extra arguments are Hydra overrides.
-# The backbone is the shipped one (vint_adapt/weights/) when it is there; until issue 18 ships it, a small
+# The backbone is the shipped one (vint_adapt/weights/vint_source40.pt); for another architecture a small
 # pretraining on generated source towns is made first (task.pretrain_recipe=pretrain_small, cached).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"

@@ -59,11 +59,12 @@ def make_adamw(groups: list[dict[str, Any]], lr: float, weight_decay: float) -> 
     return torch.optim.AdamW(groups, lr=lr, weight_decay=weight_decay, fused=fused or None)
 
 
-def with_schedule(optimizer: torch.optim.Optimizer, optim: Any, trainer: pl.Trainer) -> Any:
-    """``configure_optimizers``' answer for ``optimizer`` under ``optim.schedule``: the optimizer alone
-    (constant), or with the per-step linear-warmup cosine decay over the trainer's whole run."""
+def with_schedule(optimizer: torch.optim.Optimizer, optim: Any, module: pl.LightningModule) -> Any:
+    """``module.configure_optimizers``' answer for ``optimizer`` under ``optim.schedule``: the optimizer alone
+    (constant), or with the per-step linear-warmup cosine decay over its trainer's whole run."""
     if optim.schedule == "constant":
         return optimizer
+    trainer = module.trainer
     total = max(1, int(trainer.estimated_stepping_batches))
     # an epoch's optimizer steps from the loader itself: total / max_epochs is wrong whenever max_steps
     # stops the run first (800 steps "of" 1000 epochs made every warmup 0 steps)
@@ -279,4 +280,4 @@ class ViNTModule(pl.LightningModule):
         if not groups:
             raise ValueError("nothing to train: every parameter is frozen (check task.freeze and lora)")
         optimizer = make_adamw(groups, lr=optim.lr, weight_decay=optim.weight_decay)
-        return with_schedule(optimizer, optim, self.trainer)
+        return with_schedule(optimizer, optim, self)

@@ -115,7 +115,7 @@ class SimCLRModule(pl.LightningModule):
     def configure_optimizers(self) -> Any:  # noqa: D102 - Lightning hook
         optimizer = make_adamw([{"params": list(self.parameters())}], lr=self.optim.lr,
                                weight_decay=self.optim.weight_decay)
-        return with_schedule(optimizer, self.optim, self.trainer)
+        return with_schedule(optimizer, self.optim, self)
 
 
 def run_simclr(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
