@@ -17,7 +17,7 @@ from hydra.core.config_store import ConfigStore
 
 from vint_adapt.data.sampling import GoalSampling
 from vint_adapt.evaluation.settings import EvalConfig
-from vint_adapt.model.config import FREEZE_GROUPS, IMAGE_SIZE, LoraSettings, ViNTConfig
+from vint_adapt.model.config import ARCHITECTURES, FREEZE_GROUPS, IMAGE_SIZE, LoraSettings, ViNTConfig
 
 # The choices of the schema's closed-set keys. OmegaConf refuses any other value at composition, naming the key
 # and the choices; StrEnum members compare, hash, format and serialise as their plain strings.
@@ -398,7 +398,7 @@ def validate(cfg: Any) -> None:
         raise ValueError("set at most one of data.hours and data.fraction")
     check_bounds(cfg)
     check_encoder_init(cfg.backbone.encoder_init)
-    check_choice(cfg.backbone.arch, ("vint", "gnm"), "backbone.arch")
+    check_choice(cfg.backbone.arch, ARCHITECTURES, "backbone.arch")
     if cfg.backbone.arch == "gnm" and (cfg.lora.enabled or cfg.backbone.encoder_init != "scratch"):
         raise ValueError("backbone.arch=gnm takes neither LoRA nor backbone.encoder_init (both act on ViNT's "
                          "Transformer and EfficientNets)")

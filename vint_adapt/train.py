@@ -18,7 +18,7 @@ from lightning.pytorch.utilities import rank_zero_only
 from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.atomic import atomic_write, remove_temporaries, write_json, write_text
-from vint_adapt.checkpoint import CheckpointError, load_checkpoint
+from vint_adapt.checkpoint import CheckpointError
 from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
@@ -138,7 +138,6 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
         log.info("encoders %s start from %s (backbone.encoder_init=%s)", init_encoders(model, source), source, init)
     if cfg.task.init == "pretrained":
         base = pretrained_backbone(cfg)
-        check_same_architecture(base, architecture(cfg.backbone))
         missing, unexpected, goal_loaded = load_weights(model, base, strict=False, goal_adapter=spec["name"])
         new_adapter = not goal_loaded
         if missing:  # the file does not hold this model: training on would start most of it from random
@@ -161,23 +160,6 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
             settings["modules_to_save"] = [*settings["modules_to_save"], *GOAL_ADAPTER_MODULES]
         trainable = apply_lora(model, **settings)
     return trainable, model, spec, base
-
-
-def check_same_architecture(path: str, arch: dict[str, Any]) -> None:
-    """Fail, naming the settings, when the model file ``path`` records another architecture than ``arch``
-    (the run's ``backbone.*``); official files record none and are checked key by key on loading."""
-    try:
-        recorded = load_checkpoint(path).get("model_config")
-    except CheckpointError:
-        return
-    if not recorded:
-        return
-    recorded, arch = {"arch": "vint", **recorded}, {"arch": "vint", **arch}
-    differ = [f"backbone.{key}={recorded[key]}" for key in sorted(set(recorded) & set(arch))
-              if recorded[key] != arch[key]]
-    if differ:
-        raise CheckpointError(f"{path} holds a model of another architecture than this run's; to adapt it, set "
-                              f"{' '.join(differ)}")
 
 
 def frozen_obs_features(

@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List
 
+ARCHITECTURES: tuple[str, ...] = ("vint", "gnm")  # backbone.arch (vint_adapt/model/vint.py, gnm.py)
+
 # camera frames (height, width): the released model's 85x64 input (vint.yaml image_size: [85, 64], width first)
 IMAGE_SIZE: tuple[int, int] = (64, 85)
 

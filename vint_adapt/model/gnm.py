@@ -24,6 +24,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from vint_adapt.model.mobilenet import MobileNetV2Features
+from vint_adapt.model.vint import waypoints_from_deltas
 
 HIDDEN = (256, 32)
 
@@ -90,6 +91,4 @@ class GNM(nn.Module):
         observed = self.compress_obs_enc(F.adaptive_avg_pool2d(self.obs_encoder(obs_img), 1).flatten(1))
         z = self.decoder(torch.cat([observed, self.encode_goal(obs_img, goal)], dim=1))
         raw = self.action_predictor(z).reshape(-1, self.len_traj_pred, self.num_action_params)
-        xy = torch.cumsum(raw[:, :, :2], dim=1)  # deltas -> positions, as ViNT
-        actions = xy if not self.learn_angle else torch.cat([xy, F.normalize(raw[:, :, 2:], dim=-1)], dim=-1)
-        return self.dist_predictor(z), actions
+        return self.dist_predictor(z), waypoints_from_deltas(raw)

@@ -18,6 +18,15 @@ DECODER_OUTPUT_LAYERS = (256, 128, 64, 32)
 GOAL_ADAPTER_MODULES = ("goal_encoder", "compress_goal_enc")
 
 
+def waypoints_from_deltas(raw: torch.Tensor) -> torch.Tensor:
+    """The action head's ``[B, H, 2 or 4]`` output as ViNT predicts it: position deltas summed to cumulative
+    positions, and the (cos, sin) angle, when there, normalised to unit length."""
+    xy = torch.cumsum(raw[:, :, :2], dim=1)
+    if raw.shape[-1] == 2:
+        return xy
+    return torch.cat([xy, F.normalize(raw[:, :, 2:], dim=-1)], dim=-1)
+
+
 class PositionalEncoding(nn.Module):
     """Fixed sinusoidal positional encoding added to the token sequence (buffer ``pos_enc``)."""
 
@@ -156,10 +165,7 @@ class ViNT(nn.Module):
         final_repr = self.decoder(tokens)
         dist_pred = self.dist_predictor(final_repr)
         raw = self.action_predictor(final_repr).reshape(-1, self.len_traj_pred, self.num_action_params)
-        xy = torch.cumsum(raw[:, :, :2], dim=1)
-        if not self.learn_angle:
-            return dist_pred, xy
-        return dist_pred, torch.cat([xy, F.normalize(raw[:, :, 2:], dim=-1)], dim=-1)
+        return dist_pred, waypoints_from_deltas(raw)
 
     def forward(self, obs_img: torch.Tensor, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
         """Predict (temporal distance [B, 1], normalised cumulative waypoints [B, H, 4 or 2])."""

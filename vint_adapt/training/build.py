@@ -23,7 +23,6 @@ from vint_adapt.registry import get_adapter
 
 ARCH_KEYS = tuple(ViNTConfig.__dataclass_fields__)
 GNM_KEYS = tuple(key for key in GNMConfig.__dataclass_fields__ if key != "arch")
-ARCHITECTURES = ("vint", "gnm")  # backbone.arch
 
 
 def architecture(backbone_cfg: Mapping[str, Any]) -> dict[str, Any]:
@@ -56,14 +55,28 @@ GOAL_PREFIXES = tuple(f"{name}." for name in GOAL_ADAPTER_MODULES)
 OFFICIAL_GOAL_ADAPTER = "image"
 
 
-def read_weights(path: str | Path) -> tuple[Mapping[str, Any], str]:
-    """A weights file's state_dict and the registered name of the goal adapter it holds (a model file's
-    record; official files hold the original image encoder)."""
+def read_weights(path: str | Path) -> tuple[Mapping[str, Any], str, Mapping[str, Any] | None]:
+    """A weights file's state_dict, the registered name of the goal adapter it holds (a model file's record;
+    official files hold the original image encoder) and the architecture it records (None for official files)."""
     try:
         payload = load_checkpoint(path)
     except CheckpointError:
-        return load_official_checkpoint(path), OFFICIAL_GOAL_ADAPTER
-    return payload["state_dict"], (payload.get("goal_encoder") or {}).get("name") or OFFICIAL_GOAL_ADAPTER
+        return load_official_checkpoint(path), OFFICIAL_GOAL_ADAPTER, None
+    held = (payload.get("goal_encoder") or {}).get("name") or OFFICIAL_GOAL_ADAPTER
+    return payload["state_dict"], held, payload.get("model_config")
+
+
+def check_same_architecture(path: str | Path, recorded: Mapping[str, Any] | None, model: nn.Module) -> None:
+    """Fail, naming the settings, when the file ``path`` records (``recorded``) another architecture than
+    ``model``'s; official files record none and are checked key by key on loading."""
+    if not recorded:
+        return
+    recorded, own = {"arch": "vint", **recorded}, {"arch": "vint", **model.config_dict()}
+    differ = [f"backbone.{key}={recorded[key]}" for key in sorted(set(recorded) & set(own))
+              if recorded[key] != own[key]]
+    if differ:
+        raise CheckpointError(f"{path} holds a model of another architecture than this run's; to adapt it, set "
+                              f"{' '.join(differ)}")
 
 
 def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> ViNT | GNM:
@@ -78,15 +91,17 @@ def build_vint(config: Mapping[str, Any], goal_encoder: Mapping[str, Any]) -> Vi
     return ViNT(**config, goal_encoder=build_goal_encoder(goal_encoder["name"], kwargs, arch))
 
 
-def load_weights(model: ViNT, path: str | Path, strict: bool = False,
+def load_weights(model: ViNT | GNM, path: str | Path, strict: bool = False,
                  goal_adapter: str | None = None) -> tuple[list[str], list[str], bool]:
     """Load an official ViNT file or a vint_adapt model file into ``model`` (shape mismatches fail).
 
     ``goal_adapter`` (the model's adapter name): the file's goal adapter weights load only when the file holds
     the same adapter; otherwise they are ignored and the model's fresh adapter keys are not reported missing.
+    A model file that records another architecture fails, naming the ``backbone.*`` settings it needs.
     Returns ``(missing, unexpected, goal_loaded)``.
     """
-    state_dict, held = read_weights(path)
+    state_dict, held, recorded = read_weights(path)
+    check_same_architecture(path, recorded, model)
     goal_loaded = goal_adapter is None or held == goal_adapter
     if not goal_loaded:
         state_dict = {k: v for k, v in state_dict.items() if not k.startswith(GOAL_PREFIXES)}
