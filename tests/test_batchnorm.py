@@ -83,3 +83,28 @@ def test_trained_models_see_frames_in_eval_mode(workspace: Path, tiny_backbone: 
         initial = pooled_features(encoder, x).std(dim=0).mean().item()
     assert calibrated > 0.02
     assert initial < 1e-3 * calibrated
+
+
+def test_adabn_gives_a_frozen_encoder_the_run_s_statistics(workspace: Path, tiny_backbone: Path):
+    """optim.recalibrate_frozen_bn=true on a frozen backbone: the observation encoder's BN statistics come from the
+    run's frames (its weights stay the backbone's), model.pt and trained_parts.pt both carry them; without a
+    frozen encoder the setting is refused by name."""
+    from tests.conftest import TINY, run_cli
+    from vint_adapt.training.build import load_model
+
+    run_dir = workspace / "gps_frozen_adabn"
+    run_cli("task=gps_frozen", *TINY, f"backbone.checkpoint={tiny_backbone}", "optim.recalibrate_frozen_bn=true",
+            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
+    assert "BN statistics from" in (run_dir / "__main__.log").read_text()
+    base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
+    base_state, tuned_state = base.obs_encoder.state_dict(), tuned.obs_encoder.state_dict()
+    stats = [k for k in base_state if k.endswith(("running_mean", "running_var"))]
+    weights = [k for k in base_state if k.endswith(("weight", "bias"))]
+    assert all(torch.equal(base_state[k], tuned_state[k]) for k in weights)
+    assert sum(not torch.allclose(base_state[k], tuned_state[k]) for k in stats) > len(stats) // 2
+    rebuilt = load_model(run_dir / "trained_parts.pt").obs_encoder.state_dict()
+    assert all(torch.equal(rebuilt[k], tuned_state[k]) for k in stats)
+    bad = run_cli("task=gps_adapt", *TINY, f"backbone.checkpoint={tiny_backbone}", "optim.recalibrate_frozen_bn=true",
+                  f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={workspace / 'adabn_bad'}",
+                  cwd=workspace, check=False)
+    assert bad.returncode != 0 and "optim.recalibrate_frozen_bn" in bad.stdout + bad.stderr

@@ -105,7 +105,9 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     # only what trained is saved separately, on top of the referenced backbone, and rebuilds identically
     partial = torch.load(run_dir / "trained_parts.pt", weights_only=True)
     assert partial["base_checkpoint"] == str(tiny_backbone)
-    assert all(k.startswith("goal_encoder.") for k in partial["state_dict"])
+    statistics = ("running_mean", "running_var")  # every BN's, with or without optim.recalibrate_frozen_bn
+    assert all(k.startswith("goal_encoder.") or k.endswith(statistics) for k in partial["state_dict"])
+    assert any(k.startswith("obs_encoder.") for k in partial["state_dict"])
     rebuilt = load_model(run_dir / "trained_parts.pt")
     assert _same(rebuilt.state_dict(), tuned.state_dict())
 

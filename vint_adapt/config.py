@@ -142,10 +142,21 @@ class OptimConfig:
     # initialised adapter on a pretrained model learns slowly at the backbone's fine-tuning lr; null = lr
     adapter_lr: Optional[float] = None
     bn_calibration_batches: int = 32  # training batches that refill the trained BNs' statistics (0 = off)
+    # AdaBN: a frozen observation encoder takes its BN statistics from this run's training frames (as many
+    # frames as bn_calibration_batches training batches see) instead of keeping the backbone's; no weight changes
+    recalibrate_frozen_bn: bool = False
     # the first N steps train only the goal adapter (the rest held as if frozen: no gradient, eval mode), then
     # everything trainable: linear probing then fine-tuning, so a fresh adapter's early, random gradients
     # never reach the pretrained weights (0 = off)
     adapter_only_steps: int = 0
+    # a goal adapter new on a pretrained backbone starts with its tokens scaled to the observation tokens' mean
+    # norm (vint_adapt/model/goal_token.py): a fresh adapter's are ~200x smaller, as good as no goal to the decoder
+    match_goal_token: bool = True
+    # ReDo threshold tau: before the first step, decoder-MLP units whose mean activation on the first training
+    # batches is <= tau x their layer's mean get fresh incoming and zero outgoing weights (outputs unchanged;
+    # vint_adapt/model/dormant.py). A pretrained decoder has most units dead; null = off
+    revive_dormant: Optional[float] = None
+    revive_dormant_every: int = 0  # and again every N steps (ReDo's periodic revival, e.g. in pretraining); 0 = once
 
 
 @dataclass
@@ -307,7 +318,8 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
     ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),
     ("optim.adapter_lr", _non_negative, ">= 0"), ("optim.bn_calibration_batches", _non_negative, ">= 0"),
-    ("optim.adapter_only_steps", _non_negative, ">= 0"),
+    ("optim.adapter_only_steps", _non_negative, ">= 0"), ("optim.revive_dormant", _non_negative, ">= 0"),
+    ("optim.revive_dormant_every", _non_negative, ">= 0"),
     ("trainer.max_epochs", _count_or_unlimited, "-1 (no limit) or >= 1"),
     ("trainer.max_steps", _count_or_unlimited, "-1 (no limit) or >= 1"),
     ("trainer.log_every_n_steps", _positive, ">= 1"),

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import lightning.pytorch as pl
+import numpy as np
 import torch
 from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint, Timer
 from lightning.pytorch.loggers import CSVLogger
@@ -121,8 +122,9 @@ def goal_spec(cfg: DictConfig) -> dict[str, Any]:
     return {"name": name, "kwargs": OmegaConf.to_container(cfg.adapter.kwargs, resolve=True)}
 
 
-def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, Any], str | None]:
-    """(trainable module, underlying ViNT, goal spec, base checkpoint) for a training run.
+def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, Any], str | None, bool]:
+    """(trainable module, underlying ViNT, goal spec, base checkpoint, whether the goal adapter is new on that
+    base) for a training run.
 
     The goal adapter is built into the model; from a pretrained backbone it takes the backbone's goal weights
     when the backbone holds the same adapter, and starts fresh (training in full under LoRA) otherwise.
@@ -159,7 +161,7 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
         if new_adapter:  # a new goal adapter always trains in full
             settings["modules_to_save"] = [*settings["modules_to_save"], *GOAL_ADAPTER_MODULES]
         trainable = apply_lora(model, **settings)
-    return trainable, model, spec, base
+    return trainable, model, spec, base, bool(base) and new_adapter
 
 
 def frozen_obs_features(
@@ -190,6 +192,24 @@ def frozen_obs_features(
     log.info(f"frozen observation encoder: {row} frame features ready in {time.time() - started:.1f} s "
              f"({cache.hits} cached, {cache.misses} computed); training steps skip the encoder")
     return torch.cat(tables), offsets
+
+
+def adapt_frozen_batchnorm(cfg: DictConfig, model: ViNT, train: list) -> None:
+    """``optim.recalibrate_frozen_bn``: the frozen observation encoder's BN statistics from the training frames."""
+    from vint_adapt.model.freezing import is_frozen
+    from vint_adapt.training.batchnorm import recalibrate_frozen_obs_encoder
+
+    if not isinstance(model, ViNT) or not is_frozen(model.obs_encoder) or cfg.lora.enabled:
+        raise ValueError("optim.recalibrate_frozen_bn=true needs a ViNT whose observation encoder is frozen "
+                         "(task.freeze with backbone or obs_encoder, no LoRA)")
+    per_batch = cfg.data.batch_size * (cfg.backbone.context_size + 1)  # frames one training batch encodes
+    index = [(t, i) for t, traj in enumerate(train) for i in range(len(traj.frames))]
+    order = torch.randperm(len(index), generator=torch.Generator().manual_seed(cfg.seed))
+    chosen = [index[k] for k in order[: cfg.optim.bn_calibration_batches * per_batch].tolist()]
+    frames = torch.from_numpy(np.stack([train[t].frames[i] for t, i in chosen])).permute(0, 3, 1, 2)
+    used = recalibrate_frozen_obs_encoder(model, frames, per_batch)
+    log.info("frozen observation encoder: BN statistics from %d training frames (%d batches; AdaBN)",
+             len(frames), used)
 
 
 def make_trainer(cfg: DictConfig, run_dir: Path, has_val: bool = True) -> tuple[pl.Trainer, ModelCheckpoint, Timer]:
@@ -319,9 +339,11 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     write_text(run_dir / "resolved_config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     pl.seed_everything(cfg.seed, workers=True, verbose=False)
     task = get_task(cfg.task.goal)()
-    trainable, model, spec, base = build_run_model(cfg)
+    trainable, model, spec, base, fresh_adapter = build_run_model(cfg)
     train, val, roots = load_run_data(cfg)
     sampling = SamplingConfig.from_config(cfg.data, cfg.backbone.context_size, cfg.backbone.len_traj_pred)
+    if cfg.optim.recalibrate_frozen_bn and resume is None:  # a resumed run has its statistics in the checkpoint
+        adapt_frozen_batchnorm(cfg, model, train)
     features, offsets = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
@@ -331,7 +353,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     module = ViNTModule(
         trainable, OmegaConf.to_object(cfg.optim), learn_angle=cfg.backbone.learn_angle, seed=cfg.seed,
         frame_features=features, colour_jitter=cfg.data.colour_jitter,
-        share_frames=cfg.data.window_group > 1 and features is None,
+        share_frames=cfg.data.window_group > 1 and features is None, fresh_goal_adapter=fresh_adapter,
     )
     n_trainable, n_total = count_parameters(model)
     log.info(f"{cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "

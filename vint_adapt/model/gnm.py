@@ -78,6 +78,14 @@ class GNM(nn.Module):
         self.goal_encoder = goal_encoder
         self.compress_goal_enc = nn.Sequential(nn.Linear(goal_encoder.feature_dim, self.obs_encoding_size), nn.ReLU())
 
+    def decoder_mlp(self) -> list[nn.Linear]:
+        """The decoder MLP's Linear layers, each followed by a ReLU (:mod:`.dormant`)."""
+        return [m for m in self.decoder if isinstance(m, nn.Linear)]
+
+    def output_heads(self) -> list[nn.Linear]:
+        """The Linears that read the decoder MLP's last layer: distance, then waypoints."""
+        return [self.dist_predictor[0], self.action_predictor[0]]
+
     def config_dict(self) -> dict[str, Any]:
         """The constructor arguments as a plain dict, with ``arch: gnm`` (stored beside the weights)."""
         return asdict(self.config)

@@ -186,6 +186,14 @@ class ViNT(nn.Module):
         features = pooled_conv_features(self.obs_encoder, frames)
         return forward_from_features(self, features[context_index], goal, frames[context_index[:, -1]])
 
+    def decoder_mlp(self) -> list[nn.Linear]:
+        """The Linear layers of the decoder's output MLP, each followed by a ReLU (:mod:`.dormant`)."""
+        return list(self.decoder.output_layers)
+
+    def output_heads(self) -> list[nn.Linear]:
+        """The Linears that read the decoder MLP's last layer: distance, then waypoints."""
+        return [self.dist_predictor[0], self.action_predictor[0]]
+
     def config_dict(self) -> dict[str, Any]:
         """The constructor arguments as a plain dict (stored beside weights in our checkpoints)."""
         return asdict(self.config)

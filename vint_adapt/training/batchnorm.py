@@ -57,3 +57,21 @@ def recalibrate_batchnorm(model: nn.Module, batches: Iterable[Any] | Sequence[An
         for module, mode in modes.items():
             module.training = mode
     return count
+
+
+def recalibrate_frozen_obs_encoder(model: nn.Module, frames: torch.Tensor, batch_size: int) -> int:
+    """AdaBN (Li et al., 2016): the frozen observation encoder's BN statistics re-estimated on ``frames``.
+
+    ``frames``: uint8 ``[N, 3, H, W]``, the run's own training frames. Only statistics change, no weight: a
+    backbone pretrained on other looks keeps what it learned, but normalises the new look's activations by
+    the new look's statistics (with the source statistics, a target frame's features barely vary across
+    frames; results/README.md, session 11). The frames go in a seeded random order, ``batch_size`` at a
+    time. Returns the number of batches used.
+    """
+    from vint_adapt.data.transforms import normalize_frames
+    from vint_adapt.model.efficientnet import pooled_features
+
+    encoder = model.obs_encoder
+    norms = [m for m in encoder.modules() if isinstance(m, _BatchNorm) and m.track_running_stats]
+    batches = [frames[k:k + batch_size] for k in range(0, len(frames), batch_size)]
+    return recalibrate_batchnorm(encoder, batches, lambda b: pooled_features(encoder, normalize_frames(b)), norms)

@@ -145,13 +145,16 @@ def save_model(path: str | Path, model: ViNT, goal_encoder: Mapping[str, Any], *
 
 
 def save_trained_parts(path: str | Path, model: ViNT, goal_encoder: Mapping[str, Any], base: str, **meta: Any) -> Path:
-    """Write only the parameters that trained (adapter and unfrozen parts) plus a reference to the base."""
+    """Write only the parameters that trained (adapter and unfrozen parts) and the BN statistics, plus a
+    reference to the base."""
     trained = {name for name, p in model.named_parameters() if p.requires_grad}
     modules_trained = {name.rsplit(".", 1)[0] for name in trained}
     state = {
         key: value
         for key, value in model.state_dict().items()
         if key in trained or (key.rsplit(".", 1)[0] in modules_trained and not key.endswith("num_batches_tracked"))
+        # every BN's statistics: a frozen encoder's may have been re-estimated (optim.recalibrate_frozen_bn)
+        or key.endswith(("running_mean", "running_var"))
     }
     return save_checkpoint(
         path, state, model_config=model.config_dict(), goal_encoder=dict(goal_encoder), base_checkpoint=base,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 
@@ -16,6 +17,10 @@ from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
 from vint_adapt.training.loss import compute_losses
 from vint_adapt.training.metrics import DistanceHeadMetrics, make_loss_metrics
+
+log = logging.getLogger(__name__)
+# training batches that measure the model before a fresh fit's first step (goal-token scale, dormant units)
+START_BATCHES = 8
 
 
 def prepare_goal(goal: Any) -> Any:
@@ -96,10 +101,12 @@ class ViNTModule(pl.LightningModule):
         frame_features: torch.Tensor | None = None,
         colour_jitter: float = 0.0,
         share_frames: bool = False,
+        fresh_goal_adapter: bool = False,
     ) -> None:
         """``optim``: the ``optim`` settings, whole (lr, schedule, adapter lr and phase, BN calibration);
         ``alpha``: the official loss weight of the distance term; ``frame_features``: the frozen encoder's
-        per-frame features (training then reads them instead of encoding frames)."""
+        per-frame features (training then reads them instead of encoding frames); ``fresh_goal_adapter``: the
+        goal adapter is newly initialised on a pretrained backbone (``optim.match_goal_token`` then scales it)."""
         super().__init__()
         self.model = model
         # per-frame features of the frozen observation encoder (rows indexed by batch["obs_index"]); not
@@ -124,6 +131,8 @@ class ViNTModule(pl.LightningModule):
         self.seed = seed
         self.bn_calibration_batches = int(self.optim.bn_calibration_batches)
         self._calibrated_at: int | None = None
+        self._revived_at: int | None = None
+        self._match_goal_token = bool(fresh_goal_adapter and self.optim.match_goal_token)
         self.train_metrics = make_loss_metrics("train/", learn_angle)
         self.val_metrics = make_loss_metrics("val/", learn_angle)
         self.val_distance = DistanceHeadMetrics("val/")
@@ -148,6 +157,37 @@ class ViNTModule(pl.LightningModule):
                                  "DDP does not allow; run it on one device or use task.freeze=[backbone]")
         self._frozen = frozen_submodules(self.model)
 
+    def _start_batches(self) -> list[dict[str, Any]]:
+        """The fixed calibration batches, with the trained BNs' statistics refilled from them first (so the
+        model is measured as validation would see it)."""
+        batches = [self._to_device(b) for b in self.trainer.datamodule.calibration_batches(START_BATCHES)]
+        self.recalibrate_batchnorm()
+        return batches
+
+    def match_goal_token_scale(self) -> float:
+        """Scale the fresh goal adapter's output to the observation tokens' norm (:mod:`.goal_token`), once."""
+        from vint_adapt.model.goal_token import match_goal_token_scale
+
+        gain, before, after = match_goal_token_scale(self.model, self._start_batches(), self.predict_batch)
+        self._match_goal_token = False
+        log.info("goal tokens scaled x%.1f to the observation tokens' norm (optim.match_goal_token): mean norm "
+                 "%.3g -> %.3g", gain, before, after)
+        return gain
+
+    def revive_dormant_units(self, tau: float) -> list[int]:
+        """Score the decoder MLP's units on calibration batches (with the BN statistics refilled from the same
+        data first, as validation would see it) and revive those at or below ``tau``; see :mod:`.dormant`."""
+        from vint_adapt.model.dormant import dormancy_scores, revive_dormant_units
+
+        scores = dormancy_scores(self.model, self._start_batches(), self.predict_batch)
+        generator = torch.Generator().manual_seed(self.seed * 1_000_003 + self.global_step)
+        revived = revive_dormant_units(self.model, scores, tau, generator)
+        self._revived_at = self.global_step
+        widths = [len(s) for s in scores]
+        log.info("step %d: revived dormant decoder units (optim.revive_dormant=%s): %s of %s per layer",
+                 self.global_step, tau, revived, widths)
+        return revived
+
     def _hold_back(self, held: bool) -> None:
         """Hold the non-adapter parameters (no gradient, eval mode, as if frozen) or release them."""
         if not self._held or self._held[0].requires_grad != held:
@@ -167,6 +207,17 @@ class ViNTModule(pl.LightningModule):
         self._hold_back(self.global_step < self.adapter_only_steps)
         for module in self._frozen:
             module.eval()
+        if self._match_goal_token and self.global_step == 0:  # a fresh fit only (a resume starts past 0)
+            self.match_goal_token_scale()
+        if self._revival_due():
+            self.revive_dormant_units(float(self.optim.revive_dormant))
+
+    def _revival_due(self) -> bool:
+        """``optim.revive_dormant``: before the first step (never again on a resume), and with
+        ``optim.revive_dormant_every`` before every such multiple of steps."""
+        every, step = int(self.optim.revive_dormant_every), self.global_step
+        return (self.optim.revive_dormant is not None and self._revived_at != step
+                and (step == 0 or (every > 0 and step % every == 0)))
 
     # -- steps ---------------------------------------------------------------------------------------
     def forward(self, obs: torch.Tensor, goal: Any) -> tuple[torch.Tensor, torch.Tensor]:
