@@ -211,7 +211,9 @@ def test_trained_parts_on_a_saved_base_round_trip(
     keys = list(torch.load(path, weights_only=True)["state_dict"])
     assert keys and any(k.startswith("goal_encoder.") for k in keys)
     if frozen_backbone:
-        assert all(_is_adapter(k) for k in keys), [k for k in keys if not _is_adapter(k)][:5]
+        # the adapter's weights, plus every BN's statistics (a frozen encoder's may be re-estimated, AdaBN)
+        others = [k for k in keys if not _is_adapter(k) and not k.endswith(("running_mean", "running_var"))]
+        assert not others, others[:5]
     torch.manual_seed(123)
     loaded = load_model(path)
     assert type(loaded.goal_encoder) is type(model.goal_encoder)
