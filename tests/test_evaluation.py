@@ -183,6 +183,7 @@ def test_cli_evaluates_a_tiny_checkpoint(tmp_path, goal):
                    "eval.episodes=1", "eval.max_steps=4", "eval.route_length=60", "logger.wandb=false",
                    f"hydra.run.dir={run_dir}", cwd=REPO, timeout=300)
     assert "][INFO] - evaluation (" in proc.stdout  # through logging: in the job log and on the console
+    assert f"rollout picture: {run_dir / 'eval' / 'rollout.png'}" in proc.stdout  # the picture a user opens next
     top = json.loads((run_dir / "summary.json").read_text())
     summary = top["evaluation"]
     _check_summary(summary, run_dir / "eval", goal, "test", 1)

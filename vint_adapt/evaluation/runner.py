@@ -559,6 +559,8 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
              f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
              f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
              f"{summary['steps_per_s']:.1f} steps/s{_figures_note(summary['policy_figures'])} -> {out_dir}")
+    if "rollout_png" in summary.get("files", {}):
+        log.info(f"rollout picture: {summary['files']['rollout_png']}")
     return summary
 
 
