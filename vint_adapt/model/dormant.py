@@ -18,15 +18,12 @@ from typing import Any, Callable, Iterable
 import torch
 from torch import nn
 
-
-def _architecture(model: nn.Module) -> nn.Module:
-    """The ViNT / GNM inside a peft wrapper (or the model itself)."""
-    return model.get_base_model() if hasattr(model, "get_base_model") else model
+from vint_adapt.model.hooks import run_hooked, unwrapped
 
 
 def relu_chain(model: nn.Module) -> list[tuple[nn.Linear, list[nn.Linear]]]:
     """(ReLU-followed Linear, the Linears that read its output) for each layer of the model's decoder MLP."""
-    net = _architecture(model)
+    net = unwrapped(model)
     layers, heads = list(net.decoder_mlp()), list(net.output_heads())
     return [(layer, [layers[i + 1]] if i + 1 < len(layers) else heads) for i, layer in enumerate(layers)]
 
@@ -50,17 +47,7 @@ def dormancy_scores(model: nn.Module, batches: Iterable[Any], forward: Callable[
                 rows[0] += activation.shape[0]
         return hook
 
-    handles = [layer.register_forward_hook(record(i)) for i, (layer, _) in enumerate(chain)]
-    modes = {m: m.training for m in model.modules()}
-    try:
-        model.eval()
-        for batch in batches:
-            forward(batch)
-    finally:
-        for handle in handles:
-            handle.remove()
-        for module, mode in modes.items():
-            module.training = mode
+    run_hooked(model, batches, forward, [(layer, record(i)) for i, (layer, _) in enumerate(chain)])
     if rows[0] == 0:
         raise ValueError("dormancy scoring got no batches")
     means = [s / rows[0] for s in sums]

@@ -19,16 +19,13 @@ from typing import Any, Callable, Iterable
 import torch
 from torch import nn
 
+from vint_adapt.model.hooks import run_hooked, unwrapped
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
-
-
-def _architecture(model: nn.Module) -> nn.Module:
-    return model.get_base_model() if hasattr(model, "get_base_model") else model
 
 
 def goal_output_layer(model: nn.Module) -> nn.Linear | None:
     """The last ``nn.Linear`` of the goal pathway (goal encoder, then its compression), or None."""
-    net = _architecture(model)
+    net = unwrapped(model)
     linears = [m for name in GOAL_ADAPTER_MODULES for m in getattr(net, name).modules() if isinstance(m, nn.Linear)]
     return linears[-1] if linears else None
 
@@ -36,7 +33,7 @@ def goal_output_layer(model: nn.Module) -> nn.Linear | None:
 @torch.no_grad()
 def token_norms(model: nn.Module, batches: Iterable[Any], forward: Callable[[Any], Any]) -> tuple[float, float]:
     """(mean observation-token L2 norm, mean goal-token L2 norm) over ``batches``, in eval mode."""
-    net = _architecture(model)
+    net = unwrapped(model)
     sums = {"obs": [0.0, 0], "goal": [0.0, 0]}
 
     def record(kind: str) -> Callable[..., None]:
@@ -46,18 +43,8 @@ def token_norms(model: nn.Module, batches: Iterable[Any], forward: Callable[[Any
             sums[kind][1] += norms.numel()
         return hook
 
-    handles = [net.compress_obs_enc.register_forward_hook(record("obs")),
-               net.compress_goal_enc.register_forward_hook(record("goal"))]
-    modes = {m: m.training for m in model.modules()}
-    try:
-        model.eval()
-        for batch in batches:
-            forward(batch)
-    finally:
-        for handle in handles:
-            handle.remove()
-        for module, mode in modes.items():
-            module.training = mode
+    run_hooked(model, batches, forward,
+               [(net.compress_obs_enc, record("obs")), (net.compress_goal_enc, record("goal"))])
     if not sums["obs"][1] or not sums["goal"][1]:
         raise ValueError("token norms need at least one batch through both token paths")
     return sums["obs"][0] / sums["obs"][1], sums["goal"][0] / sums["goal"][1]
