@@ -65,8 +65,8 @@ def recalibrate_frozen_obs_encoder(model: nn.Module, frames: torch.Tensor, batch
     ``frames``: uint8 ``[N, 3, H, W]``, the run's own training frames. Only statistics change, no weight: a
     backbone pretrained on other looks keeps what it learned, but normalises the new look's activations by
     the new look's statistics (with the source statistics, a target frame's features barely vary across
-    frames; results/README.md, session 11). The frames go in a seeded random order, ``batch_size`` at a
-    time. Returns the number of batches used.
+    frames; results/README.md, session 11). The frames go in ``batch_size`` at a time, in the order given
+    (mix the trajectories: one trajectory's frames give narrower batch statistics). Returns the batch count.
     """
     from vint_adapt.data.transforms import normalize_frames
     from vint_adapt.model.efficientnet import pooled_features

@@ -164,22 +164,23 @@ class ViNTModule(pl.LightningModule):
         self.recalibrate_batchnorm()
         return batches
 
-    def match_goal_token_scale(self) -> float:
-        """Scale the fresh goal adapter's output to the observation tokens' norm (:mod:`.goal_token`), once."""
+    def match_goal_token_scale(self, batches: list[dict[str, Any]]) -> float:
+        """Scale the fresh goal adapter's output to the observation tokens' norm on ``batches`` (the
+        :meth:`_start_batches`; :mod:`.goal_token`), once."""
         from vint_adapt.model.goal_token import match_goal_token_scale
 
-        gain, before, after = match_goal_token_scale(self.model, self._start_batches(), self.predict_batch)
+        gain, before, after = match_goal_token_scale(self.model, batches, self.predict_batch)
         self._match_goal_token = False
         log.info("goal tokens scaled x%.1f to the observation tokens' norm (optim.match_goal_token): mean norm "
                  "%.3g -> %.3g", gain, before, after)
         return gain
 
-    def revive_dormant_units(self, tau: float) -> list[int]:
-        """Score the decoder MLP's units on calibration batches (with the BN statistics refilled from the same
-        data first, as validation would see it) and revive those at or below ``tau``; see :mod:`.dormant`."""
+    def revive_dormant_units(self, tau: float, batches: list[dict[str, Any]]) -> list[int]:
+        """Score the decoder MLP's units on ``batches`` (the :meth:`_start_batches`) and revive those at or
+        below ``tau``; see :mod:`.dormant`."""
         from vint_adapt.model.dormant import dormancy_scores, revive_dormant_units
 
-        scores = dormancy_scores(self.model, self._start_batches(), self.predict_batch)
+        scores = dormancy_scores(self.model, batches, self.predict_batch)
         generator = torch.Generator().manual_seed(self.seed * 1_000_003 + self.global_step)
         revived = revive_dormant_units(self.model, scores, tau, generator)
         self._revived_at = self.global_step
@@ -207,10 +208,14 @@ class ViNTModule(pl.LightningModule):
         self._hold_back(self.global_step < self.adapter_only_steps)
         for module in self._frozen:
             module.eval()
-        if self._match_goal_token and self.global_step == 0:  # a fresh fit only (a resume starts past 0)
-            self.match_goal_token_scale()
-        if self._revival_due():
-            self.revive_dormant_units(float(self.optim.revive_dormant))
+        match = self._match_goal_token and self.global_step == 0  # a fresh fit only (a resume starts past 0)
+        revive = self._revival_due()
+        if match or revive:
+            batches = self._start_batches()  # built once, for both measurements
+            if match:
+                self.match_goal_token_scale(batches)
+            if revive:
+                self.revive_dormant_units(float(self.optim.revive_dormant), batches)
 
     def _revival_due(self) -> bool:
         """``optim.revive_dormant``: before the first step (never again on a resume), and with
