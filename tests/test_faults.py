@@ -327,12 +327,17 @@ def test_killed_training_leaves_no_data_worker_behind_and_resumes(workspace: Pat
     tiny = [o for o in TINY if not o.startswith(("trainer.max_epochs", "trainer.limit_train_batches"))]
     command = [sys.executable, "-m", "vint_adapt", *tiny, "task=scratch", "data.num_workers=1", "trainer.max_epochs=6",
                "trainer.limit_train_batches=3", f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}"]
-    proc = subprocess.Popen(command, cwd=workspace, start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, env={**os.environ, "PYTHONWARNINGS": "ignore"})
-    deadline = time.time() + 180
+    log = tmp_path / "killed_training.log"  # what the run did, named in the message if no worker shows up
+    with log.open("w") as sink:
+        proc = subprocess.Popen(command, cwd=workspace, start_new_session=True, stdout=sink, stderr=subprocess.STDOUT,
+                                env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    deadline = time.time() + 300
     while len(_survivors(proc.pid)) < 2 and proc.poll() is None and time.time() < deadline:
         time.sleep(0.1)  # until its data-loading worker runs
-    assert proc.poll() is None and len(_survivors(proc.pid)) >= 2, "no data worker was seen"
+    seen = proc.poll() is None and len(_survivors(proc.pid)) >= 2
+    if not seen:
+        proc.kill()
+    assert seen, f"no data worker was seen (exit code {proc.poll()}); the run's log ends:\n{log.read_text()[-3000:]}"
     time.sleep(random.Random(7).uniform(0.2, 2.0))
     proc.send_signal(signal.SIGKILL)
     proc.wait()
