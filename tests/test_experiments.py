@@ -1,19 +1,24 @@
-"""The study as configs: every job of every ``conf/experiment/*.yaml`` composes and validates, and one runs."""
+"""The study as configs: every job of every ``conf/experiment/*.yaml`` composes and validates, and one runs;
+the jobs carry the settings their sessions ran, and every checkpoint a job reads is written by an earlier one."""
 
 from __future__ import annotations
 
 import itertools
 import json
+import re
+from collections import Counter
 from pathlib import Path
+from typing import Any, Iterator
 
 import pytest
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from tests.conftest import REPO, hydra_context, run_cli
 from vint_adapt.config import validate
 
 EXPERIMENTS = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
+REPRODUCE = REPO / "scripts" / "reproduce.sh"
 
 
 def _sweep_jobs(params: dict) -> list[list[str]]:
@@ -22,27 +27,120 @@ def _sweep_jobs(params: dict) -> list[list[str]]:
     return [list(job) for job in itertools.product(*axes)] if axes else [[]]
 
 
+def _experiment_jobs(name: str, cache_dir: Path) -> Iterator[tuple[list[str], Path, DictConfig]]:
+    """Each job of experiment ``name`` (inside :func:`hydra_context`): its sweep overrides, its folder and its
+    config without ``hydra``, while the Hydra config is that job's (so its interpolations resolve as it runs)."""
+    from hydra import compose
+
+    base = compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
+    params = base.hydra.sweeper.params
+    for overrides in _sweep_jobs(OmegaConf.to_container(params) if params is not None else {}):
+        cfg = compose(config_name="config", overrides=[f"+experiment={name}", *overrides,
+                                                       f"paths.cache_dir={cache_dir}"], return_hydra_config=True)
+        HydraConfig.instance().set_config(cfg)
+        sweep = OmegaConf.to_container(cfg.hydra.sweep, resolve=True)
+        job = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+        yield overrides, Path(sweep["dir"]) / sweep["subdir"], job
+
+
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_every_job_of_the_experiment_composes_into_its_own_relative_folder(name: str, tmp_path: Path) -> None:
+    folders = []
     with hydra_context() as _:
-        from hydra import compose
-
-        base = compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
-        params = base.hydra.sweeper.params
-        jobs = _sweep_jobs(OmegaConf.to_container(params) if params is not None else {})
-        folders = []
-        for overrides in jobs:
-            cfg = compose(config_name="config", overrides=[f"+experiment={name}", *overrides,
-                                                           f"paths.cache_dir={tmp_path}"], return_hydra_config=True)
-            HydraConfig.instance().set_config(cfg)
-            sweep = OmegaConf.to_container(cfg.hydra.sweep, resolve=True)
-            folders.append(Path(sweep["dir"]) / sweep["subdir"])
-            job = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+        for overrides, folder, job in _experiment_jobs(name, tmp_path):
+            folders.append(folder)
             validate(job)
             if job.task.kind == "evaluate" and job.policy == "checkpoint":
                 assert job.checkpoint, f"{name} {overrides}: an evaluation with no checkpoint"
     assert all(not folder.is_absolute() and str(folder).startswith("outputs/") for folder in folders), folders
     assert len(set(folders)) == len(folders), f"{name}: two jobs write the same folder: {folders}"
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory) -> dict[str, tuple[str, dict[str, Any]]]:
+    """Every job of every experiment: its folder -> (experiment, its resolved config)."""
+    jobs: dict[str, tuple[str, dict[str, Any]]] = {}
+    with hydra_context():
+        for name in EXPERIMENTS:
+            for _overrides, folder, job in _experiment_jobs(name, tmp_path_factory.mktemp("cache")):
+                assert str(folder) not in jobs, f"{name} and {jobs[str(folder)][0]} both write {folder}"
+                jobs[str(folder)] = (name, OmegaConf.to_container(job, resolve=True))
+    return jobs
+
+
+def _reproduced() -> list[str]:
+    """The experiments scripts/reproduce.sh runs, in its order."""
+    return re.findall(r"^\"\$PY\" -m vint_adapt -m \+experiment=(\S+)$", REPRODUCE.read_text(), flags=re.MULTILINE)
+
+
+def _get(job: dict[str, Any], dotted: str) -> Any:
+    for key in dotted.split("."):
+        job = job[key]
+    return job
+
+
+PLAIN, JITTERED = "outputs/study2/pretrain/model.pt", "outputs/study4/pretrain_cj/model.pt"
+FROZEN_GPS = {"task.name": "gps_adapt", "task.freeze": ["backbone"], "optim.lr": 1e-3, "data.hours": 0.02,
+              "data.pool_hours": 0.1, "env.name": "target", "trainer.max_steps": 4000, "eval.episodes": 50}
+# a few jobs of sessions 2-5 and the settings reproduce.sh gave them when it held them as shell commands
+SESSION_JOBS = {
+    "outputs/study3/gps_frozen_4000steps_s0": {**FROZEN_GPS, "seed": 0, "backbone.checkpoint": PLAIN},
+    "outputs/study3/gps_frozen_4000steps_s1": {**FROZEN_GPS, "seed": 1, "backbone.checkpoint": PLAIN},
+    "outputs/study4/gps_frozen_cj_4000steps_s0": {**FROZEN_GPS, "seed": 0, "backbone.checkpoint": JITTERED},
+    "outputs/study5/gps_frozen_4000steps_s2": {**FROZEN_GPS, "seed": 2, "backbone.checkpoint": PLAIN},
+    "outputs/study2/gps_frozen_0.06h_s0": {**FROZEN_GPS, "data.hours": 0.06, "trainer.max_steps": 800,
+                                           "eval.episodes": 10, "seed": 0, "backbone.checkpoint": PLAIN},
+    "outputs/study2/scratch_gps_0.02h_s2": {"task.name": "scratch", "task.goal": "position", "adapter.name": "gps",
+                                            "task.init": "scratch", "backbone.checkpoint": None, "seed": 2,
+                                            "trainer.max_steps": 800, "eval.episodes": 10},
+    "outputs/study2_short/image_finetune": {"task.name": "image_finetune", "trainer.max_epochs": 8,
+                                            "trainer.max_steps": -1, "eval.episodes": 10, "backbone.checkpoint": PLAIN},
+    "outputs/study5/gps_lpft_cj_s0": {"task.name": "gps_adapt", "optim.lr": 2e-4, "optim.adapter_lr": 3e-3,
+                                      "optim.adapter_only_steps": 400, "task.freeze": [], "data.hours": 0.02,
+                                      "backbone.checkpoint": JITTERED, "eval.episodes": 50},
+    "outputs/study5/gps_frozen_lr3e-3_1traj_s2": {"task.freeze": ["backbone"], "optim.lr": 3e-3, "data.hours": 0.01,
+                                                  "seed": 2, "trainer.max_steps": 800},
+    "outputs/study4/seeds/scratch_command_s1": {"task.goal": "routing", "adapter.name": "command", "seed": 1,
+                                                "eval.episodes": 50},
+    "outputs/study4/pretrain_cj": {"task.name": "pretrain", "data.colour_jitter": 1.0, "data.pool_hours": 0.2,
+                                   "trainer.max_epochs": 6},
+    "outputs/study3/eval50/gps_frozen_0.06h_s0": {"task.kind": "evaluate", "env.name": "test", "eval.episodes": 50,
+                                                  "checkpoint": "outputs/study2/gps_frozen_0.06h_s0"},
+    "outputs/study4/eval/pretrain_image": {"task.kind": "evaluate", "env.name": "test", "eval.episodes": 30,
+                                           "checkpoint": "outputs/study2/pretrain"},
+}
+
+
+def test_the_sessions_2_to_5_jobs_carry_the_settings_they_ran_with(study) -> None:
+    sessions = [folder for folder in study if re.match(r"outputs/study[2-5]", folder)]
+    assert len(sessions) == 88, "reproduce.sh held 88 jobs of sessions 2-5"
+    for folder, expected in SESSION_JOBS.items():
+        job = study[folder][1]
+        assert {key: _get(job, key) for key in expected} == expected, folder
+    # the equal-compute rows are exactly the 4,000-step jobs
+    assert {f for f in sessions if _get(study[f][1], "trainer.max_steps") == 4000} == {
+        f for f in SESSION_JOBS if SESSION_JOBS[f].get("trainer.max_steps") == 4000}
+    assert sorted(f for f in sessions if f.startswith("outputs/study3/eval50/")) == sorted(
+        f"outputs/study3/eval50/{Path(f).name}" for f in sessions
+        if re.fullmatch(r"outputs/study2/\w+_0\.0[26]h_s\d", f)), "session 3 re-evaluates every model of session 2"
+
+
+def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs_before_it(study) -> None:
+    order = _reproduced()
+    assert [name for name, count in Counter(order).items() if count > 1] == [], "an experiment runs twice"
+    assert set(order) <= set(EXPERIMENTS), set(order) - set(EXPERIMENTS)
+    assert {name for name in EXPERIMENTS if re.match(r"s[2-6]_", name)} <= set(order), "a study block is not run"
+    for folder, (name, job) in study.items():
+        paths = [job["checkpoint"]] if job["task"]["kind"] == "evaluate" and job["policy"] == "checkpoint" else []
+        if job["task"]["kind"] == "train" and job["task"]["init"] == "pretrained" and job["backbone"]["checkpoint"]:
+            paths.append(job["backbone"]["checkpoint"])
+        for path in map(Path, paths):
+            source = str(path.parent if path.name == "model.pt" else path)
+            assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
+            writer = study[source][0]
+            if name in order:
+                assert writer in order and order.index(writer) < order.index(name), \
+                    f"reproduce.sh runs {name} (reads {path}) before {writer} (writes it)"
 
 
 def test_an_experiment_runs_as_a_multirun(workspace: Path, tmp_path: Path) -> None:
