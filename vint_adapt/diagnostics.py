@@ -100,21 +100,26 @@ def distance_diagnostics(model: nn.Module, batches: Iterable[dict[str, Any]]) ->
     return figures
 
 
-def split_batches(root: str, split: str, goal: str, context_size: int, len_traj_pred: int,
-                  batch_size: int = 32, seed: int = 0) -> list[dict[str, Any]]:
-    """The samples of one dataset split for the ``goal`` task spec, in fixed batches."""
-    from torch.utils.data import DataLoader
+def split_batches(root: str | Sequence[str], split: str, goal: str, context_size: int, len_traj_pred: int,
+                  batch_size: int = 32, seed: int = 0, samples: int | None = None) -> list[dict[str, Any]]:
+    """The samples of one dataset split (of one root, or of several together) for the ``goal`` task spec, in
+    fixed batches; with ``samples``, that many drawn at random (seeded) instead of all, in window order."""
+    from torch.utils.data import DataLoader, Subset
 
     from vint_adapt.data import ViNTDataset
     from vint_adapt.data.format import load_dataset
     from vint_adapt.data.sampling import SamplingConfig
     from vint_adapt.registry import get_task
 
-    trajectories = load_dataset(root, split)
+    roots = [root] if isinstance(root, (str, Path)) else list(root)
+    trajectories = [t for r in roots for t in load_dataset(r, split)]
     if not trajectories:
-        raise ValueError(f"{root}: split '{split}' has no trajectories")
+        raise ValueError(f"{', '.join(map(str, roots))}: split '{split}' has no trajectories")
     sampling = SamplingConfig(context_size=context_size, len_traj_pred=len_traj_pred)
     dataset = ViNTDataset(trajectories, get_task(goal)(), sampling, seed=seed)
+    if samples is not None and samples < len(dataset):
+        chosen = torch.randperm(len(dataset), generator=torch.Generator().manual_seed(seed))[:samples]
+        dataset = Subset(dataset, sorted(chosen.tolist()))
     return list(DataLoader(dataset, batch_size=batch_size, shuffle=False))
 
 
