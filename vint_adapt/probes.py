@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 import torch
@@ -57,7 +57,8 @@ def probe(train_x: np.ndarray, train_y: np.ndarray, test_x: np.ndarray, test_y: 
     cut = len(train_x) * 3 // 4
 
     def held_out_error(penalty: float) -> float:
-        return float(((train_y[cut:] - ridge_predict(train_x[:cut], train_y[:cut], train_x[cut:], penalty)) ** 2).mean())
+        predicted = ridge_predict(train_x[:cut], train_y[:cut], train_x[cut:], penalty)
+        return float(((train_y[cut:] - predicted) ** 2).mean())
 
     penalty = min(penalties, key=held_out_error)
     mse = float(((test_y - ridge_predict(train_x, train_y, test_x, penalty)) ** 2).mean())
@@ -103,7 +104,9 @@ def probe_inputs(model: nn.Module, batch: dict[str, Any]) -> tuple[dict[str, tor
     return inputs, action.flatten(1)
 
 
-def _collect(model: nn.Module, batches: Sequence[dict[str, Any]]) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+def _collect(model: nn.Module, batches: Sequence[dict[str, Any]]
+             ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """(probe inputs, labels, the model's predictions) of the batches' samples that have an action label."""
     columns: dict[str, list[torch.Tensor]] = {}
     labels, predictions, masks = [], [], []
     for batch in batches:
@@ -114,8 +117,12 @@ def _collect(model: nn.Module, batches: Sequence[dict[str, Any]]) -> tuple[dict[
         predictions.append(action)
         masks.append(batch["action_mask"])
     keep = torch.cat(masks).numpy() > 0
-    as_rows: Callable[[list[torch.Tensor]], np.ndarray] = lambda parts: torch.cat(parts).double().numpy()[keep]  # noqa: E731
-    return {name: as_rows(parts) for name, parts in columns.items()}, as_rows(labels), as_rows(predictions)
+
+    def labelled_rows(parts: list[torch.Tensor]) -> np.ndarray:
+        return torch.cat(parts).double().numpy()[keep]
+
+    return ({name: labelled_rows(parts) for name, parts in columns.items()}, labelled_rows(labels),
+            labelled_rows(predictions))
 
 
 def run_probes(model: nn.Module, train_batches: Sequence[dict[str, Any]], test_batches: Sequence[dict[str, Any]],
