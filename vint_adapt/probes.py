@@ -13,10 +13,11 @@ of the datasets' ``train`` split and scored on windows of their ``test`` split, 
 * ``decoder tokens`` / ``transformer out``: the decoder's input (context and goal tokens) and its Transformer's
   output, which the decoder MLP reads.
 
-``model`` is the model's own prediction. Each row gives the val mean squared error (all waypoint dimensions)
-and ``r2`` = 1 - mse / mse of the train-mean constant. Session 12 found the shipped backbone's tokens at
-r2 0.06 and 16x21 pixels of the current frame alone at 0.54 on its own source towns: the encoder is where the
-steering information is lost (results/README.md).
+``model`` is the model's own prediction. Each row gives the held-out mean squared error (all waypoint
+dimensions) and ``r2`` = 1 - mse / mse of the train-mean constant. On its own source towns 0-1 (session 12,
+results/probes_session12.json) the shipped backbone's pooled encoder features scored r2 0.09 and its decoder
+tokens -0.01, against 0.75 for 16x21 pixels of the current frame alone: the encoder is where the steering
+information is lost.
 """
 
 from __future__ import annotations
@@ -73,34 +74,35 @@ def _pixels(frames: torch.Tensor) -> torch.Tensor:
 @torch.no_grad()
 def probe_inputs(model: nn.Module, batch: dict[str, Any]) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
     """Every probe's inputs for one batch, and the model's own flattened action prediction."""
-    from vint_adapt.model.hooks import run_hooked
+    from vint_adapt.model.hooks import run_hooked, unwrapped
     from vint_adapt.training.module import prepare_goal
 
-    obs = batch["obs"]
+    net = unwrapped(model)
+    obs, goal = batch["obs"], batch["goal"]
     frames = obs.reshape(obs.shape[0], -1, 3, *obs.shape[-2:])
     current = frames[:, -1]
     inputs = {"pixels": _pixels(current)}
-    motion = [_pixels(current), _pixels(current.float() - frames[:, -2].float()),
+    motion = [inputs["pixels"], _pixels(current.float() - frames[:, -2].float()),
               _pixels(current.float() - frames[:, 0].float())]
-    goal = batch["goal"]
     image_goal = torch.is_tensor(goal) and goal.dim() == 4
     if image_goal:
         motion.append(_pixels(goal))
     inputs["pixels+motion+goal" if image_goal else "pixels+motion"] = torch.cat(motion, 1)
-    feature_map = model.obs_encoder.extract_features(normalize_frames(current))
+    feature_map = net.obs_encoder.extract_features(normalize_frames(current))
     inputs["encoder map"] = feature_map.flatten(1)
     inputs["encoder pooled"] = feature_map.mean((2, 3))
-    grabbed: dict[str, torch.Tensor] = {}
-    outputs: list[torch.Tensor] = []
+
+    def grab(name: str, of_input: bool) -> Any:
+        return lambda module, args, out: inputs.__setitem__(name, (args[0] if of_input else out).flatten(1))
+
+    decoder = getattr(net, "decoder", None)
     hooks = []
-    decoder = getattr(model, "decoder", None)
     if decoder is not None and hasattr(decoder, "sa_decoder"):  # GNM has no Transformer decoder: no token probes
-        hooks = [(decoder, lambda m, args, out: grabbed.__setitem__("decoder tokens", args[0].flatten(1))),
-                 (decoder.sa_decoder, lambda m, args, out: grabbed.__setitem__("transformer out", out.flatten(1)))]
-    run_hooked(model, [batch], lambda b: outputs.append(model(normalize_frames(b["obs"]), prepare_goal(b["goal"]))[1]),
-               hooks)
-    inputs.update(grabbed)
-    action = outputs[0]
+        hooks = [(decoder, grab("decoder tokens", True)), (decoder.sa_decoder, grab("transformer out", False))]
+    predictions: list[torch.Tensor] = []
+    run_hooked(model, [batch], lambda b: predictions.append(model(normalize_frames(b["obs"]),
+                                                                  prepare_goal(b["goal"]))[1]), hooks)
+    action = predictions[0]
     return inputs, action.flatten(1)
 
 
