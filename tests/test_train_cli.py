@@ -112,12 +112,17 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     assert _same(rebuilt.state_dict(), tuned.state_dict())
 
 
-def test_gps_frozen_encoder_trains_all_but_the_observation_encoder(workspace: Path, tiny_backbone: Path) -> None:
-    """The val-chosen GPS recipe: the encoder stays the backbone's (its features cached), the decoder, heads and a
-    new GPS adapter train, after the goal tokens are scaled and the decoder's dormant units revived."""
-    run_dir = workspace / "gps_frozen_encoder"
+@pytest.mark.parametrize("recipe, adapter", [("gps_frozen_encoder", "GPSAdapter"),
+                                             ("command_frozen_encoder", "CommandAdapter")])
+def test_frozen_encoder_recipes_train_all_but_the_observation_encoder(
+    workspace: Path, tiny_backbone: Path, recipe: str, adapter: str
+) -> None:
+    """The frozen-encoder recipes (GPS, chosen on val, and its routing counterpart): the encoder stays the
+    backbone's (its features cached), the decoder, heads and a new adapter train, after the goal tokens are
+    scaled and the decoder's dormant units revived."""
+    run_dir = workspace / recipe
     tiny = [o for o in TINY if not o.startswith("trainer.max_epochs")]
-    run_cli("task=gps_frozen_encoder", *tiny, "trainer.max_epochs=1", "trainer.max_steps=2",
+    run_cli(f"task={recipe}", *tiny, "trainer.max_epochs=1", "trainer.max_steps=2",
             f"backbone.checkpoint={tiny_backbone}", f"paths.cache_dir={workspace / '.cache'}",
             f"hydra.run.dir={run_dir}", cwd=workspace)
     log = (run_dir / "__main__.log").read_text()
@@ -126,7 +131,7 @@ def test_gps_frozen_encoder_trains_all_but_the_observation_encoder(workspace: Pa
     assert _same(_state(base, "obs_encoder."), _state(tuned, "obs_encoder."))
     for prefix in ("decoder.output_layers.", "decoder.sa_decoder.", "action_predictor."):
         assert not _same(_state(base, prefix), _state(tuned, prefix)), prefix
-    assert type(tuned.goal_encoder).__name__ == "GPSAdapter"
+    assert type(tuned.goal_encoder).__name__ == adapter
 
 
 def test_adapter_only_steps_train_the_adapter_as_on_a_frozen_backbone_then_everything(
