@@ -11,7 +11,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 import numpy as np
 import pytest
 
-from vint_adapt.evaluation.metrics import LANE_KEYS, lane_statistics
+from vint_adapt.evaluation.metrics import LANE_KEYS, EpisodeResult, EvalMetrics, lane_statistics
 from vint_adapt.evaluation.runner import EvalConfig, evaluate, read_lane_samples
 from vint_adapt.sim.route import ROAD_PIECES, Route
 from vint_adapt.sim.towns import get_town, load_town_config
@@ -47,6 +47,27 @@ def test_a_piece_never_driven_has_no_figures():
     assert stats["straight_loss_share"] == 0.0  # nothing lost anywhere
 
 
+def _episode(straight_offset_mean: float) -> EpisodeResult:
+    return EpisodeResult(episode=0, seed=0, route_length=100.0, success=1.0, arrived=1, collision=0, off_road=0,
+                         timeout=0, failure="", in_lane=1.0, centre_in_lane=1.0, progress=1.0, progress_m=100.0,
+                         failure_progress_m=100.0, steps=10, sim_time=2.5, wall_s=0.1, policy_ms=1.0, lane_kept=1,
+                         lane={"straight_offset_mean": straight_offset_mean})
+
+
+def test_steady_offset_is_the_mean_magnitude_of_each_episodes_straight_offset():
+    """Two episodes held 0.5 m left and 0.3 m right: steady offset 0.4 m, though the signed mean is 0.1 m; an
+    episode that drove no straight (NaN) does not count."""
+    metrics = EvalMetrics()
+    assert math.isnan(metrics.compute()["straight_steady_offset"])
+    for offset in (0.5, -0.3, float("nan")):
+        metrics.update(_episode(offset))
+    figures = metrics.compute()
+    assert figures["straight_steady_offset"] == pytest.approx(0.4) and figures["success"] == 1.0
+    metrics.reset()
+    metrics.update(_episode(float("nan")))
+    assert math.isnan(metrics.compute()["straight_steady_offset"]) and metrics.compute()["success"] == 1.0
+
+
 def test_route_pieces_follow_the_lanes():
     town = get_town(load_town_config("test"))
     route = Route(town, town.random_route(np.random.default_rng(3), min_length=400.0))
@@ -80,6 +101,10 @@ def test_evaluation_reports_where_the_lane_is_lost(tmp_path):
         assert np.all(np.diff(lane["progress"]) > -1e-3)  # progress along the route never runs backwards
     pooled = np.concatenate([lane["offset"] for lane in samples])
     assert straight["offset_mean"] == pytest.approx(pooled.mean(), abs=1e-6)
+    # the steady offset is the mean |per-episode straight offset| of the rows; the oracle holds almost none
+    assert straight["straight_steady_offset"] == pytest.approx(
+        np.nanmean([abs(float(row["straight_offset_mean"])) for row in rows]), abs=1e-6)
+    assert oracle["straight_steady_offset"] < 0.1
 
 
 def test_lateral_offset_picture(tmp_path):

@@ -18,6 +18,8 @@ Aggregates (:class:`EvalMetrics`, torchmetrics ``MeanMetric`` per key): ``succes
 ``collision_rate``, ``offroad_rate``, ``timeout_rate``, ``arrival_rate``, ``progress`` (means over episodes),
 and ``lane_kept_rate``: the paper's in-lane figure, the *fraction of episodes* whose car centre never left the
 route lane (``lane_kept``), named apart from ``in_lane``, the fraction of *time* the whole body was inside.
+``straight_steady_offset`` is the mean over episodes of ``|straight_offset_mean|``: the offset an episode holds
+on straights, whichever side it is on, which the pooled signed ``straight_offset_mean`` averages away.
 
 Where the lane is lost (:func:`lane_statistics`, per episode in ``episodes.csv`` and pooled over every
 simulation step of every episode in ``summary.json``): the signed lateral offset from the route lane's centre
@@ -54,6 +56,10 @@ AGGREGATES: dict[str, str] = {
     "progress": "progress",
     "lane_kept_rate": "lane_kept",
 }
+# aggregate key -> per-episode lane figure (``EpisodeResult.lane``) whose magnitude it averages over the episodes
+# that have it. A policy that cannot see its place in the lane keeps whatever offset it has, either side
+# (results/README.md, session 13); the pooled signed mean hides that.
+STEADY_AGGREGATES: dict[str, str] = {"straight_steady_offset": "straight_offset_mean"}
 LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane", "speed_mean")
 PIECE_FIGURES = (*LANE_FIGURES, "share", "loss_share")
 # every key lane_statistics returns, in order (the lane columns of episodes.csv, summary.json and the table)
@@ -149,29 +155,36 @@ class EpisodeResult:
 
 
 class EvalMetrics:
-    """Aggregates :class:`EpisodeResult` rows with one torchmetrics ``MeanMetric`` per key of :data:`AGGREGATES`."""
+    """Aggregates :class:`EpisodeResult` rows with one torchmetrics ``MeanMetric`` per key of :data:`AGGREGATES`
+    and of :data:`STEADY_AGGREGATES`."""
 
     def __init__(self) -> None:
-        self.metrics = {key: MeanMetric().set_dtype(torch.float64) for key in AGGREGATES}
-        self.count = 0
+        self.metrics = {key: MeanMetric().set_dtype(torch.float64) for key in (*AGGREGATES, *STEADY_AGGREGATES)}
+        self.counts = dict.fromkeys(self.metrics, 0)
+
+    def _add(self, key: str, value: float) -> None:
+        self.metrics[key].update(torch.tensor(value, dtype=torch.float64))
+        self.counts[key] += 1
 
     def update(self, result: EpisodeResult) -> None:
         """Add one episode."""
         for key, field in AGGREGATES.items():
-            self.metrics[key].update(torch.tensor(float(getattr(result, field)), dtype=torch.float64))
-        self.count += 1
+            self._add(key, float(getattr(result, field)))
+        for key, field in STEADY_AGGREGATES.items():
+            value = result.lane.get(field)
+            if value is not None and np.isfinite(value):  # an episode with no straight has no figure
+                self._add(key, abs(float(value)))
 
     def compute(self) -> dict[str, float]:
-        """Means over the episodes so far (NaN before the first one)."""
-        if self.count == 0:
-            return {key: float("nan") for key in AGGREGATES}
-        return {key: float(metric.compute()) for key, metric in self.metrics.items()}
+        """Means over the episodes so far (NaN for a key no episode has yet)."""
+        return {key: float(metric.compute()) if self.counts[key] else float("nan")
+                for key, metric in self.metrics.items()}
 
     def reset(self) -> None:
         """Forget all episodes."""
         for metric in self.metrics.values():
             metric.reset()
-        self.count = 0
+        self.counts = dict.fromkeys(self.metrics, 0)
 
 
 def aggregate(results: Iterable[EpisodeResult]) -> dict[str, float]:

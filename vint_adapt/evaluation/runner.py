@@ -47,7 +47,9 @@ Summary keys (stable; :data:`SUMMARY_KEYS`):
 ``progress``         mean route progress fraction at the end of the episode
 ``lane_kept_rate``   fraction of episodes whose car centre never left the route lane (the paper's in-lane)
 lane figures         :data:`~vint_adapt.evaluation.metrics.LANE_KEYS`: signed / absolute lateral offset and
-                     in-lane per road piece, pooled over every simulation step (``metrics`` module doc)
+                     in-lane per road piece, pooled over every simulation step (``metrics`` module doc);
+                     ``straight_steady_offset``: the mean over episodes of |an episode's mean offset on
+                     straights| (m), the offset a policy holds whichever side it is on
 ``steps``            total policy steps; ``steps_per_s`` policy steps per wall second (sim + policy +
                      controller); ``policy_ms`` mean ms per policy call; ``wall_s`` episode loop seconds
 ``settings``         the evaluation settings used; ``files`` the written files (name -> path)
@@ -81,7 +83,8 @@ SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
     "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed",
     "max_steps", "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate",
-    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *LANE_KEYS, "steps",
+    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", "straight_steady_offset",
+    *LANE_KEYS, "steps",
     "steps_per_s", "policy_ms", "wall_s", "settings", "files",
 )
 DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = cruise_speed / DATA_FPS
