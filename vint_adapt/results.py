@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 from vint_adapt.atomic import atomic_write, save_figure
-from vint_adapt.evaluation.metrics import LANE_KEYS
+from vint_adapt.evaluation.metrics import LANE_KEYS, STEADY_AGGREGATES
 from vint_adapt.records import portable_path, read_record
 
 REPO = Path(__file__).resolve().parent.parent
@@ -51,7 +51,7 @@ COLUMNS = (
     "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
-    "lane_kept_rate", "straight_steady_offset", *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
+    "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
     "global_steps", "trainable_params",
     "total_params",
 )
@@ -60,7 +60,7 @@ COLUMNS = (
 DOMAIN_DEFAULTS = {"camera": "topdown", "goal_pace": "cruise"}
 # the evaluation's figures, as summary.json names them (rows of runs evaluated before a figure existed: empty)
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
-                "centre_in_lane", "lane_kept_rate", "straight_steady_offset", *LANE_KEYS)
+                "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",

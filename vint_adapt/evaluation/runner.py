@@ -72,8 +72,8 @@ from vint_adapt.atomic import atomic_write, write_json
 from vint_adapt.evaluation.controller import WaypointController
 from vint_adapt.evaluation.goals import GoalProvider
 from vint_adapt.evaluation.settings import GOAL_HORIZON_S, EvalConfig
-from vint_adapt.evaluation.metrics import (LANE_KEYS, EpisodeResult, EvalMetrics, LaneSamples, lane_statistics,
-                                           write_episodes_csv)
+from vint_adapt.evaluation.metrics import (LANE_KEYS, STEADY_AGGREGATES, EpisodeResult, EvalMetrics, LaneSamples,
+                                           lane_statistics, write_episodes_csv)
 from vint_adapt.geometry import sim_to_world, to_robot_frame
 from vint_adapt.model.config import IMAGE_SIZE
 
@@ -83,7 +83,7 @@ SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
     "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed",
     "max_steps", "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate",
-    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", "straight_steady_offset",
+    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
     *LANE_KEYS, "steps",
     "steps_per_s", "policy_ms", "wall_s", "settings", "files",
 )
