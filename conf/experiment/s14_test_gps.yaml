@@ -1,0 +1,20 @@
+# @package _global_
+# Session 14 (issue 18): the GPS recipe chosen on val (task=gps_frozen_encoder) on the session-14 shipped
+# backbone, trained on 1 and 4 target trajectories (data.hours 0.01 / 0.06 of the study's 0.35 h pool), seeds
+# 0-2, each evaluated once in the held-out test town with 50 episodes (outputs/s14/test/<task>_h<hours>_s<seed>).
+# Scratch does not depend on the backbone: its rows are s12_test_gps's.
+#   python -m vint_adapt -m +experiment=s14_test_gps
+defaults:
+  - /study/s8_adapt
+  - override /task: gps_frozen_encoder
+eval:
+  env: test
+  episodes: 50
+hydra:
+  sweep:
+    dir: outputs/s14/test
+    subdir: ${task.name}_h${data.hours}_s${seed}
+  sweeper:
+    params:
+      data.hours: 0.01,0.06
+      seed: 0,1,2
