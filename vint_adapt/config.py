@@ -71,8 +71,6 @@ class NavigationMode(StrEnum):
     direct = "direct"  # the far goal image straight to ViNT, no map (the baseline)
 
 
-
-
 @dataclass
 class BackboneConfig(ViNTConfig):
     """ViNT constructor arguments (official names) and the weights to start from."""
