@@ -15,7 +15,6 @@ optim:
 trainer:
   max_epochs: 6
   max_steps: 20000
-  val_check_interval: 1000
   enable_progress_bar: false
 logger:
   wandb: false
