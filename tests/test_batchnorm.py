@@ -73,7 +73,7 @@ def test_trained_models_see_frames_in_eval_mode(workspace: Path, tiny_backbone: 
     assert len(tracked) == 1 and tracked.pop() > 2  # the calibration batches, not the 2 training steps
     root = next((workspace / ".cache" / "datasets").glob("generated_0_*"))
     frames = load_dataset(root, split="train")[0].frames[:32]
-    x = normalize_frames(torch.from_numpy(np.ascontiguousarray(frames)).permute(0, 3, 1, 2))
+    x = normalize_frames(torch.from_numpy(np.array(frames)).permute(0, 3, 1, 2))
     encoder = model.obs_encoder.eval()
     with torch.no_grad():
         calibrated = pooled_features(encoder, x).std(dim=0).mean().item()

@@ -148,3 +148,27 @@ def test_a_frozen_encoder_runs_in_eval_mode_while_the_rest_trains() -> None:
         torch.manual_seed(2)
         second = model.encode_observations(x)
     torch.testing.assert_close(first, second, rtol=0, atol=0)  # no dropout draw reaches the frozen part
+
+
+def test_features_of_a_read_only_memory_map_match_the_in_memory_frames_without_a_warning(tmp_path):
+    """Datasets are read-only memory maps: features are the same as from a heap copy, and torch is not warned."""
+    import warnings
+
+    array = frames()
+    path = tmp_path / "frames.npy"
+    np.save(path, array)
+    mapped = np.load(path, mmap_mode="r")
+    assert not mapped.flags.writeable
+    encoder = gps_model().obs_encoder
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        from_map = compute_frame_features(encoder, mapped, batch_size=4)
+    torch.testing.assert_close(from_map, compute_frame_features(encoder, array.copy(), batch_size=4))
+    assert from_map.shape[0] == N_FRAMES
+
+
+@pytest.mark.parametrize("bad", [np.zeros((2, H, W, 3), np.float32), np.zeros((H, W, 3), np.uint8),
+                                 np.zeros((2, H, W, 4), np.uint8)])
+def test_frames_that_are_not_uint8_rgb_stacks_are_refused_by_name(bad):
+    with pytest.raises(ValueError, match=r"expected uint8 frames \[N, H, W, 3\]"):
+        compute_frame_features(gps_model().obs_encoder, bad)

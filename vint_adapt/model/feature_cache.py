@@ -62,12 +62,22 @@ def frames_fingerprint(frames: np.ndarray | torch.Tensor) -> str:
 
 
 # ------------------------------------------------------------------------------------------------ features
-def _frames_to_tensor(frames: np.ndarray | torch.Tensor) -> torch.Tensor:
-    """uint8 ``[N, H, W, 3]`` → uint8 ``[N, 3, H, W]`` tensor."""
-    t = torch.as_tensor(np.asarray(frames)) if not isinstance(frames, torch.Tensor) else frames
-    if t.dim() != 4 or t.shape[-1] != 3 or t.dtype != torch.uint8:
-        raise ValueError(f"expected uint8 frames [N, H, W, 3], got {t.dtype} {tuple(t.shape)}")
-    return t.permute(0, 3, 1, 2)
+def _check_frames(frames: np.ndarray | torch.Tensor) -> None:
+    """Refuse anything but uint8 frames ``[N, H, W, 3]``, naming what was passed."""
+    dtype_ok = frames.dtype in (np.uint8, torch.uint8)
+    if frames.ndim != 4 or frames.shape[-1] != 3 or not dtype_ok:
+        raise ValueError(f"expected uint8 frames [N, H, W, 3], got {frames.dtype} {tuple(frames.shape)}")
+
+
+def _frames_chunk(frames: np.ndarray | torch.Tensor, start: int, stop: int) -> torch.Tensor:
+    """uint8 ``[B, 3, H, W]`` tensor of ``frames[start:stop]``.
+
+    A NumPy chunk is copied: datasets are read-only memory maps, which torch cannot wrap without a warning,
+    and copying one batch at a time keeps the whole split off the heap.
+    """
+    chunk = frames[start:stop]
+    tensor = chunk if isinstance(chunk, torch.Tensor) else torch.from_numpy(np.array(chunk))
+    return tensor.permute(0, 3, 1, 2)
 
 
 @torch.no_grad()
@@ -82,14 +92,15 @@ def compute_frame_features(
     Frames are ImageNet-normalised here exactly as the training batches are. The encoder runs in eval mode
     (its mode is restored afterwards); no dropout is applied (it belongs after the cache).
     """
-    chw = _frames_to_tensor(frames)
+    frames = frames if isinstance(frames, torch.Tensor) else np.asarray(frames)
+    _check_frames(frames)
     device = torch.device(device) if device is not None else next(encoder.parameters()).device
     was_training = encoder.training
     encoder.eval()
     out = []
     try:
-        for start in range(0, chw.shape[0], batch_size):
-            batch = normalize_frames(chw[start : start + batch_size].to(device))
+        for start in range(0, frames.shape[0], batch_size):
+            batch = normalize_frames(_frames_chunk(frames, start, start + batch_size).to(device))
             features = pooled_conv_features(encoder, batch)
             out.append(features.float().cpu())
     finally:
