@@ -39,6 +39,20 @@ def test_lane_statistics_by_piece():
     assert stats["curve_loss_share"] == pytest.approx(2 / 3) and stats["junction_loss_share"] == pytest.approx(1 / 3)
     assert stats["straight_loss_share"] == 0.0
     assert stats["speed_mean"] == pytest.approx(speed.mean()) and stats["junction_speed_mean"] == pytest.approx(5.0)
+    assert math.isnan(stats["curve_outward_offset"])  # no curvature given: which side is outside is unknown
+
+
+def test_outward_offset_is_signed_by_the_turn():
+    """A car 0.5 m right of a left turn and 0.3 m left of a right turn is wide in both (+0.4 m outward on
+    average), though its signed left/right mean is -0.1 m; a straight-through junction sample does not count."""
+    offset = np.array([-0.5, 0.3, 0.2, 9.0])
+    curvature = np.array([0.05, -0.05, 0.04, 0.0])
+    piece = np.array([CURVE, CURVE, JUNCTION, JUNCTION])
+    ones = np.ones(4, bool)
+    stats = lane_statistics(offset, ones, ones, piece, np.full(4, 5.0), curvature)
+    assert stats["curve_offset_mean"] == pytest.approx(-0.1)
+    assert stats["curve_outward_offset"] == pytest.approx(0.4)
+    assert stats["junction_outward_offset"] == pytest.approx(-0.2)  # 0.2 m left in a left turn: cutting in
 
 
 def test_a_piece_never_driven_has_no_figures():
@@ -90,6 +104,8 @@ def test_evaluation_reports_where_the_lane_is_lost(tmp_path):
     assert straight["straight_in_lane"] == 1.0 and straight["straight_loss_share"] == 0.0
     assert straight["curve_loss_share"] + straight["junction_loss_share"] == pytest.approx(1.0)
     assert straight["lane_kept_rate"] == 0.0 and straight["offset_abs_p95"] > 2.0
+    # where the road bends away from a car driving straight, the car ends up on the outside of the turn
+    assert straight["curve_outward_offset"] > 0.5 and abs(oracle["curve_outward_offset"]) < 0.15
     # the per-step file holds each episode's samples; the per-episode rows are their statistics
     samples = read_lane_samples(tmp_path / "straight" / "lane_samples.npz")
     rows = list(csv.DictReader(open(tmp_path / "straight" / "episodes.csv")))

@@ -27,7 +27,10 @@ simulation step of every episode in ``summary.json``): the signed lateral offset
 ``offset_abs_p95``, ``speed_mean``, ``in_lane`` (body) and ``centre_in_lane``, each also per road piece
 (:data:`ROAD_PIECES`: ``straight`` road, ``curve`` = a road's circular arc, ``junction`` = a connector through a
 junction, turning or not) as ``<piece>_<figure>``, with ``<piece>_share`` (its share of the driving time) and
-``<piece>_loss_share`` (its share of the time the body was out of the lane).
+``<piece>_loss_share`` (its share of the time the body was out of the lane). Where the road turns
+(:data:`TURN_PIECES`), ``<piece>_outward_offset`` is the mean offset towards the outside of the turn (+ = wide,
+- = cutting the corner), from the route curvature's sign at each sample: it tells a policy that under-steers
+from one that cuts in, which the signed left/right mean averages away over left and right turns.
 """
 
 from __future__ import annotations
@@ -62,17 +65,21 @@ AGGREGATES: dict[str, str] = {
 STEADY_AGGREGATES: dict[str, str] = {"straight_steady_offset": "straight_offset_mean"}
 LANE_FIGURES = ("offset_mean", "offset_abs_mean", "offset_abs_p95", "in_lane", "centre_in_lane", "speed_mean")
 PIECE_FIGURES = (*LANE_FIGURES, "share", "loss_share")
+TURN_PIECES = ("curve", "junction")  # pieces that turn: they get <piece>_outward_offset
 # every key lane_statistics returns, in order (the lane columns of episodes.csv, summary.json and the table)
 LANE_KEYS = (*LANE_FIGURES[:3], "speed_mean",
-             *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES))
+             *(f"{piece}_{figure}" for piece in ROAD_PIECES for figure in PIECE_FIGURES),
+             *(f"{piece}_outward_offset" for piece in TURN_PIECES))
 
 
 def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarray, piece: np.ndarray,
-                    speed: np.ndarray) -> dict[str, float]:
+                    speed: np.ndarray, curvature: np.ndarray | None = None) -> dict[str, float]:
     """Where the lane is lost, from per-sample arrays (module docstring): :data:`LANE_KEYS` -> value.
 
     ``offset`` signed [m] (+ = left), ``body_in`` / ``centre_in`` bool, ``piece`` an index into
-    :data:`ROAD_PIECES`, ``speed`` [m/s]. A piece never driven gets NaN figures and share 0.
+    :data:`ROAD_PIECES`, ``speed`` [m/s], ``curvature`` the route's [1/m] (+ = turning left; None, as in files
+    written before it was recorded, leaves the outward figures NaN). A piece never driven gets NaN figures and
+    share 0.
     """
     offset, piece, speed = np.asarray(offset, np.float64), np.asarray(piece), np.asarray(speed, np.float64)
     body_in, centre_in = np.asarray(body_in, bool), np.asarray(centre_in, bool)
@@ -92,6 +99,12 @@ def lane_statistics(offset: np.ndarray, body_in: np.ndarray, centre_in: np.ndarr
         stats.update({f"{name}_{key}": value for key, value in figures(mask).items()})
         stats[f"{name}_share"] = float(mask.sum() / total)
         stats[f"{name}_loss_share"] = float((mask & ~body_in).sum() / lost) if lost else 0.0
+    kappa = np.zeros(offset.shape) if curvature is None else np.asarray(curvature, np.float64)
+    turn = np.where(np.abs(kappa) > 1e-6, np.sign(kappa), 0.0)
+    outward = -turn * offset  # a left turn's outside is its right (offset < 0)
+    for name in TURN_PIECES:
+        mask = (piece == ROAD_PIECES.index(name)) & (turn != 0)
+        stats[f"{name}_outward_offset"] = float(outward[mask].mean()) if mask.any() else float("nan")
     return {key: stats[key] for key in LANE_KEYS}
 
 
@@ -105,17 +118,19 @@ class LaneSamples:
     centre_in: list[bool] = dataclasses.field(default_factory=list)
     piece: list[int] = dataclasses.field(default_factory=list)  # index into ROAD_PIECES
     speed: list[float] = dataclasses.field(default_factory=list)  # [m/s]
+    curvature: list[float] = dataclasses.field(default_factory=list)  # [1/m] of the route, + = turning left
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The samples as numpy arrays (float32 / bool / int8), keyed by field name."""
         return {"progress": np.asarray(self.progress, np.float32), "offset": np.asarray(self.offset, np.float32),
                 "body_in": np.asarray(self.body_in, bool), "centre_in": np.asarray(self.centre_in, bool),
-                "piece": np.asarray(self.piece, np.int8), "speed": np.asarray(self.speed, np.float32)}
+                "piece": np.asarray(self.piece, np.int8), "speed": np.asarray(self.speed, np.float32),
+                "curvature": np.asarray(self.curvature, np.float32)}
 
     def statistics(self) -> dict[str, float]:
         """:func:`lane_statistics` of these samples."""
         a = self.arrays()
-        return lane_statistics(a["offset"], a["body_in"], a["centre_in"], a["piece"], a["speed"])
+        return lane_statistics(a["offset"], a["body_in"], a["centre_in"], a["piece"], a["speed"], a["curvature"])
 
 
 @dataclass

@@ -282,6 +282,8 @@ class _Recorder:
         lane.centre_in.append(abs(offset) <= half_width)
         lane.piece.append(int(env.route.piece[env.route_sample]))
         lane.speed.append(float(env.ego.speed))
+        # highway-env's frame has y down, so its positive curvature turns right; stored with the offset's sign
+        lane.curvature.append(-float(env.route.curvature[env.route_sample]))
         return self.controller(env)
 
     @property
@@ -446,7 +448,7 @@ def pooled_lane_statistics(traces: list[EpisodeTrace]) -> dict[str, float]:
     if not traces:
         return dict.fromkeys(LANE_KEYS, float("nan"))
     pooled = {key: np.concatenate([t.lane[key] for t in traces])
-              for key in ("offset", "body_in", "centre_in", "piece", "speed")}
+              for key in ("offset", "body_in", "centre_in", "piece", "speed", "curvature")}
     return lane_statistics(**pooled)
 
 
