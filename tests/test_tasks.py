@@ -53,6 +53,23 @@ def test_gps_goals_in_ego_frame_and_time_window():
     assert offsets == {5, 6, 7}  # 1.25-1.75 s at 4 Hz, no negatives
 
 
+def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
+    from omegaconf import OmegaConf
+
+    from vint_adapt.train import goal_task
+
+    cfg = OmegaConf.create({"task": {"goal": "position", "goal_options": {"min_horizon_s": 0.75,
+                                                                           "max_horizon_s": 1.25}}})
+    task = goal_task(cfg)
+    assert task.window_frames(4.0) == (3, 5)
+    dataset = ViNTDataset([_arc(0.0)], task, seed=1)
+    assert {round(dataset[i]["goal"][0].item()) for i in range(len(dataset))} == {3, 4, 5}
+    assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (5, 7)
+    cfg.task.goal_options = {"horizon": 1.0}
+    with pytest.raises(ValueError, match=r"task.goal_options .*horizon.* do not fit the 'position' goal"):
+        goal_task(cfg)
+
+
 def test_gps_goal_clipped_to_trajectory_end():
     traj = _arc(0.0, num_frames=20)
     task = get_task("position")()

@@ -43,6 +43,16 @@ MODEL_FILE = "model.pt"
 TRAINED_PARTS_FILE = "trained_parts.pt"
 
 
+def goal_task(cfg: DictConfig) -> Any:
+    """The task spec of ``cfg.task.goal`` built with ``cfg.task.goal_options``; a wrong option is named."""
+    options = cfg.task.get("goal_options")
+    options = OmegaConf.to_container(options, resolve=True) if options else {}
+    try:
+        return get_task(cfg.task.goal)(**options)
+    except TypeError as err:
+        raise ValueError(f"task.goal_options {options} do not fit the '{cfg.task.goal}' goal: {err}") from None
+
+
 def pretrained_backbone(cfg: DictConfig) -> str:
     """The backbone file a ``task.init=pretrained`` run starts from.
 
@@ -338,7 +348,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     run_dir.mkdir(parents=True, exist_ok=True)
     write_text(run_dir / "resolved_config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     pl.seed_everything(cfg.seed, workers=True, verbose=False)
-    task = get_task(cfg.task.goal)()
+    task = goal_task(cfg)
     trainable, model, spec, base, fresh_adapter = build_run_model(cfg)
     train, val, roots = load_run_data(cfg)
     sampling = SamplingConfig.from_config(cfg.data, cfg.backbone.context_size, cfg.backbone.len_traj_pred)
