@@ -22,10 +22,13 @@ class GoalContext:
 
     ego_position: np.ndarray  # float [2], current pose
     ego_yaw: float
-    goal_position: np.ndarray  # float [2], route point ~1.5 s ahead
+    goal_position: np.ndarray  # float [2], the route point the task's goal lead ahead
     goal_yaw: float
     normalizer: float  # metric_waypoint_spacing * waypoint_spacing, as for the training labels
     goal_frame: np.ndarray | None = None  # uint8 [H, W, 3] rendered at the route goal pose, if any
+
+
+DEFAULT_GOAL_LEAD_S = 1.5  # [s] how far ahead closed-loop evaluation puts a goal unless its task says otherwise
 
 
 class TaskSpec(ABC):
@@ -37,6 +40,11 @@ class TaskSpec(ABC):
     name: ClassVar[str] = ""
     default_adapter: ClassVar[str] = ""
     uses_negatives: ClassVar[bool] = False
+
+    @property
+    def goal_lead_s(self) -> float:
+        """Seconds ahead on the route where closed-loop evaluation puts the goal (``eval.goal_horizon_s=null``)."""
+        return DEFAULT_GOAL_LEAD_S
 
     @abstractmethod
     def draw_goal(

@@ -61,6 +61,24 @@ def test_route_pace_goal_is_nearer_where_the_road_turns(env):
         GoalProvider(get_task("position")(), 2.0, cruise, pace="sprint")
 
 
+def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
+    """eval.goal_horizon_s=null: a position goal leads by its training window's centre (or its lead_s),
+    another goal by 1.5 s; a number given to evaluation wins."""
+    cruise, s = env.config.cruise_speed, 10.0
+    env.progress = s
+
+    def ahead(spec, horizon_s=None):
+        return GoalProvider(spec, 2.0, cruise, horizon_s, pace="cruise").goal_arc_length(env) - s
+
+    assert ahead(get_task("position")()) == pytest.approx(1.5 * cruise)
+    assert ahead(get_task("position")(min_horizon_s=0.75, max_horizon_s=1.25)) == pytest.approx(1.0 * cruise)
+    assert ahead(get_task("position")(lead_s=0.8)) == pytest.approx(0.8 * cruise)
+    assert ahead(get_task("image")()) == pytest.approx(1.5 * cruise)
+    assert ahead(get_task("position")(lead_s=0.8), horizon_s=2.0) == pytest.approx(2.0 * cruise)
+    with pytest.raises(ValueError, match="lead_s > 0"):
+        get_task("position")(lead_s=0.0)
+
+
 def test_autopilot_reference_keeps_its_lane():
     summary = evaluate("val", "autopilot", EvalConfig(episodes=3, seed=1000, pictures=False))
     assert summary["policy"] == "autopilot" and summary["lane_kept_rate"] == 1.0

@@ -16,7 +16,9 @@ import pytest
 import torch
 
 from tests.conftest import TINY, compose_config, hydra_context, run_cli
+from vint_adapt.checkpoint import load_checkpoint
 from vint_adapt.config import validate
+from vint_adapt.evaluation.runner import EvalConfig, evaluate
 from vint_adapt.train import build_run_model, pretrained_backbone
 from vint_adapt.training.build import load_model
 
@@ -96,8 +98,13 @@ def test_frozen_encoder_keeps_encoders_bit_identical(regime_sweep: dict[str, Pat
 def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone: Path) -> None:
     run_dir = workspace / "gps_adapter_only"
     run_cli("task=gps_adapt", "task.freeze=[backbone]", *TINY, f"backbone.checkpoint={tiny_backbone}",
+            "+task.goal_options.min_horizon_s=0.75", "+task.goal_options.max_horizon_s=1.25",
             f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
     base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
+    # the goal window travels with the model, so evaluation leads the goal by its centre
+    assert load_checkpoint(run_dir / "model.pt")["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.25}
+    settings = EvalConfig(episodes=1, max_steps=2, pictures=False, traffic=False)
+    assert evaluate("val", run_dir / "model.pt", settings)["goal_lead_s"] == pytest.approx(1.0)
     for prefix in BACKBONE_PREFIXES:
         assert _same(_state(base, prefix), _state(tuned, prefix)), prefix
     summary = json.loads((run_dir / "summary.json").read_text())

@@ -43,10 +43,15 @@ MODEL_FILE = "model.pt"
 TRAINED_PARTS_FILE = "trained_parts.pt"
 
 
+def goal_options(cfg: DictConfig) -> dict[str, Any]:
+    """``cfg.task.goal_options`` as a plain dict (saved with the model, so evaluation rebuilds the same task)."""
+    options = cfg.task.get("goal_options")
+    return OmegaConf.to_container(options, resolve=True) if options else {}
+
+
 def goal_task(cfg: DictConfig) -> Any:
     """The task spec of ``cfg.task.goal`` built with ``cfg.task.goal_options``; a wrong option is named."""
-    options = cfg.task.get("goal_options")
-    options = OmegaConf.to_container(options, resolve=True) if options else {}
+    options = goal_options(cfg)
     try:
         return get_task(cfg.task.goal)(**options)
     except TypeError as err:
@@ -392,7 +397,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
         save_lora(trainable, run_dir / "lora_adapter", base_checkpoint=base)
         merged = merge_lora(trainable)
-    meta = dict(task=cfg.task.name, goal=cfg.task.goal, waypoint_spacing=cfg.data.waypoint_spacing,
+    meta = dict(task=cfg.task.name, goal=cfg.task.goal, goal_options=goal_options(cfg), waypoint_spacing=cfg.data.waypoint_spacing,
                 metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps),
                 camera=run_camera(cfg))
     model_path = save_model(run_dir / MODEL_FILE, merged, spec, **meta)

@@ -27,7 +27,7 @@ import torch
 from vint_adapt.geometry import sim_to_world
 from vint_adapt.sim.autopilot import route_pace
 from vint_adapt.data.transforms import normalize_frames
-from vint_adapt.evaluation.settings import GOAL_HORIZON_S, GOAL_PACES
+from vint_adapt.evaluation.settings import GOAL_PACES
 from vint_adapt.tasks.base import GoalContext, TaskSpec
 
 
@@ -58,11 +58,12 @@ class GoalProvider:
     """
 
     def __init__(self, spec: TaskSpec, normalizer: float, cruise_speed: float,
-                 horizon_s: float = GOAL_HORIZON_S, pace: str = "route") -> None:
+                 horizon_s: float | None = None, pace: str = "route") -> None:
         if pace not in GOAL_PACES:
             raise ValueError(f"eval.goal_pace must be one of {GOAL_PACES}, got '{pace}'")
         self.spec = spec
         self.normalizer = float(normalizer)
+        horizon_s = spec.goal_lead_s if horizon_s is None else horizon_s  # None: the task's own lead
         self.horizon_s, self.pace = float(horizon_s), pace
         self.horizon_m = float(horizon_s) * float(cruise_speed)
         self.render_frame = needs_goal_frame(spec)

@@ -71,7 +71,7 @@ import torch
 from vint_adapt.atomic import atomic_write, write_json
 from vint_adapt.evaluation.controller import WaypointController
 from vint_adapt.evaluation.goals import GoalProvider
-from vint_adapt.evaluation.settings import GOAL_HORIZON_S, EvalConfig
+from vint_adapt.evaluation.settings import EvalConfig
 from vint_adapt.evaluation.metrics import (LANE_KEYS, STEADY_AGGREGATES, EpisodeResult, EvalMetrics, LaneSamples,
                                            lane_statistics, write_episodes_csv)
 from vint_adapt.geometry import sim_to_world, to_robot_frame
@@ -179,7 +179,7 @@ class ModelPolicy(Policy):
     name = "checkpoint"
 
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
-                 goal_horizon_s: float = GOAL_HORIZON_S, goal_name: str | None = None, cache: bool = True,
+                 goal_horizon_s: float | None = None, goal_name: str | None = None, cache: bool = True,
                  policy_hz: int = 4, goal_pace: str = "route", waypoint_spacing: int = 1) -> None:
         self.model = model.eval()
         self.spec = spec
@@ -412,7 +412,8 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
     wall = float(sum(r.wall_s for r in results))
     summary: dict[str, Any] = {
         "schema": SCHEMA, "policy": policy.name, "checkpoint": meta.get("checkpoint"), "task": meta.get("task"),
-        "goal": policy.goal, "town": config.name, "town_role": config.role, "camera": config.camera,
+        "goal": policy.goal, "goal_lead_s": getattr(getattr(policy, "goals", None), "horizon_s", None),
+        "town": config.name, "town_role": config.role, "camera": config.camera,
         "episodes": len(results),
         "seed": settings.seed, "max_steps": settings.max_steps, "route_length": float(settings.route_length),
         "mean_route_length": float(np.mean([r.route_length for r in results])) if results else float("nan"),
@@ -503,7 +504,7 @@ def make_policy(kind_or_path: str, town: Any, settings: EvalConfig, waypoint_spa
     payload = load_checkpoint(path)
     model = load_model(path)
     goal = payload.get("goal") or "image"
-    spec = get_task(goal)()
+    spec = get_task(goal)(**(payload.get("goal_options") or {}))  # the task the model was trained with
     metric = payload.get("metric_waypoint_spacing")
     metric = float(metric) if metric is not None else float(town.cruise_speed) / DATA_FPS
     model_spacing = int(payload.get("waypoint_spacing") or waypoint_spacing)

@@ -14,7 +14,6 @@ from typing import Any, Optional
 
 from vint_adapt.evaluation.controller import ControllerConfig
 
-GOAL_HORIZON_S = 1.5  # [s] the goal's lead: the centre of the training goals' 1.25-1.75 s window
 
 
 class GoalPace(StrEnum):
@@ -42,7 +41,9 @@ class EvalConfig(ControllerConfig):
     env: Optional[str] = "val"
     traffic: bool = True
     stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
-    goal_horizon_s: float = GOAL_HORIZON_S  # goal = the route point this many seconds ahead, at eval.goal_pace
+    # goal = the route point this many seconds ahead, at eval.goal_pace; null = the goal task's own lead
+    # (TaskSpec.goal_lead_s: a position goal's is set by its task, chosen on val; others 1.5 s)
+    goal_horizon_s: Optional[float] = None
     goal_pace: GoalPace = GoalPace.route
     oracle_horizon: int = 5  # waypoints given by policy=oracle / straight (a model: its len_traj_pred)
     strip_frames: int = 16  # frames in frames.png / frames.gif (first episode)
