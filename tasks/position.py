@@ -24,27 +24,28 @@ class PositionTask(TaskSpec):
     """Goal = ego-frame ``(x, y)`` of the pose ``min_horizon_s..max_horizon_s`` ahead, float32 ``[2]``.
 
     Normalised like the waypoints (divided by ``metric_waypoint_spacing * waypoint_spacing``); no negatives.
-    Evaluation puts the goal ``lead_s`` ahead (default: the window's centre).
+    Evaluation puts the goal ``lead_s`` ahead on the route. Its default, 1.0 s, was chosen on the val town
+    (results/README.md, session 15): a policy that steers towards a goal 1.5 s ahead, the window's centre,
+    cuts every turn by about the sagitta of the chord to it (val in-lane 0.65 at 1.5 s, 0.81 at 1.0 s).
     """
 
     name = "position"
     default_adapter = "gps"
     uses_negatives = False
 
-    def __init__(self, min_horizon_s: float = 1.25, max_horizon_s: float = 1.75,
-                 lead_s: float | None = None) -> None:
+    def __init__(self, min_horizon_s: float = 1.25, max_horizon_s: float = 1.75, lead_s: float = 1.0) -> None:
         if not 0 < min_horizon_s <= max_horizon_s:
             raise ValueError(f"need 0 < min_horizon_s <= max_horizon_s, got {min_horizon_s}, {max_horizon_s}")
-        if lead_s is not None and not lead_s > 0:
+        if not lead_s > 0:
             raise ValueError(f"need lead_s > 0, got {lead_s}")
         self.min_horizon_s = float(min_horizon_s)
         self.max_horizon_s = float(max_horizon_s)
-        self.lead_s = None if lead_s is None else float(lead_s)
+        self.lead_s = float(lead_s)
 
     @property
     def goal_lead_s(self) -> float:
-        """Where evaluation puts the goal: ``lead_s``, else the centre of the training window."""
-        return self.lead_s if self.lead_s is not None else (self.min_horizon_s + self.max_horizon_s) / 2
+        """Where evaluation puts the goal: ``lead_s`` seconds ahead."""
+        return self.lead_s
 
     def window_frames(self, fps: float) -> tuple[int, int]:
         """Goal-offset window in frames at ``fps``: ``(round(min_s * fps), round(max_s * fps))``, >= 1."""

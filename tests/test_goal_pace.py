@@ -62,16 +62,16 @@ def test_route_pace_goal_is_nearer_where_the_road_turns(env):
 
 
 def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
-    """eval.goal_horizon_s=null: a position goal leads by its training window's centre (or its lead_s),
-    another goal by 1.5 s; a number given to evaluation wins."""
+    """eval.goal_horizon_s=null: a position goal leads by its task's lead_s (1.0 s, chosen on val), whatever
+    its training window, another goal by 1.5 s; a number given to evaluation wins."""
     cruise, s = env.config.cruise_speed, 10.0
     env.progress = s
 
     def ahead(spec, horizon_s=None):
         return GoalProvider(spec, 2.0, cruise, horizon_s, pace="cruise").goal_arc_length(env) - s
 
-    assert ahead(get_task("position")()) == pytest.approx(1.5 * cruise)
-    assert ahead(get_task("position")(min_horizon_s=0.75, max_horizon_s=1.25)) == pytest.approx(1.0 * cruise)
+    assert ahead(get_task("position")()) == pytest.approx(1.0 * cruise)
+    assert ahead(get_task("position")(min_horizon_s=0.5, max_horizon_s=0.75)) == pytest.approx(1.0 * cruise)
     assert ahead(get_task("position")(lead_s=0.8)) == pytest.approx(0.8 * cruise)
     assert ahead(get_task("image")()) == pytest.approx(1.5 * cruise)
     assert ahead(get_task("position")(lead_s=0.8), horizon_s=2.0) == pytest.approx(2.0 * cruise)

@@ -98,13 +98,13 @@ def test_frozen_encoder_keeps_encoders_bit_identical(regime_sweep: dict[str, Pat
 def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone: Path) -> None:
     run_dir = workspace / "gps_adapter_only"
     run_cli("task=gps_adapt", "task.freeze=[backbone]", *TINY, f"backbone.checkpoint={tiny_backbone}",
-            "+task.goal_options.min_horizon_s=0.75", "+task.goal_options.max_horizon_s=1.25",
+            "+task.goal_options.min_horizon_s=0.75", "+task.goal_options.lead_s=0.8",
             f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={run_dir}", cwd=workspace)
     base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
-    # the goal window travels with the model, so evaluation leads the goal by its centre
-    assert load_checkpoint(run_dir / "model.pt")["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.25}
+    # the goal task's options travel with the model, so evaluation gives the goal with the lead it was set to
+    assert load_checkpoint(run_dir / "model.pt")["goal_options"] == {"min_horizon_s": 0.75, "lead_s": 0.8}
     settings = EvalConfig(episodes=1, max_steps=2, pictures=False, traffic=False)
-    assert evaluate("val", run_dir / "model.pt", settings)["goal_lead_s"] == pytest.approx(1.0)
+    assert evaluate("val", run_dir / "model.pt", settings)["goal_lead_s"] == pytest.approx(0.8)
     for prefix in BACKBONE_PREFIXES:
         assert _same(_state(base, prefix), _state(tuned, prefix)), prefix
     summary = json.loads((run_dir / "summary.json").read_text())
