@@ -1,4 +1,4 @@
-"""Position (GPS) task: the goal is a future pose 1.25-1.75 s ahead, in the ego frame, normalised."""
+"""Position (GPS) task: the goal is a future pose 0.75-1.25 s ahead, in the ego frame, normalised."""
 
 from __future__ import annotations
 
@@ -24,27 +24,29 @@ class PositionTask(TaskSpec):
     """Goal = ego-frame ``(x, y)`` of the pose ``min_horizon_s..max_horizon_s`` ahead, float32 ``[2]``.
 
     Normalised like the waypoints (divided by ``metric_waypoint_spacing * waypoint_spacing``); no negatives.
-    Evaluation puts the goal ``lead_s`` ahead on the route. Its default, 1.0 s, was chosen on the val town
-    (results/README.md, session 15): a policy that steers towards a goal 1.5 s ahead, the window's centre,
-    cuts every turn by about the sagitta of the chord to it (val in-lane 0.65 at 1.5 s, 0.81 at 1.0 s).
+    Evaluation puts the goal ``lead_s`` ahead on the route, by default the window's centre. The window,
+    0.75-1.25 s, and so the 1.0 s lead, were chosen on the val town (results/README.md, session 15): a policy
+    that steers at a goal 1.5 s ahead (the earlier 1.25-1.75 s window) cuts each turn by ~0.5 m, about the
+    sagitta of the chord to it; val in-lane 0.65 / 0.56 (1 / 4 target trajectories) became 0.92 / 0.87.
     """
 
     name = "position"
     default_adapter = "gps"
     uses_negatives = False
 
-    def __init__(self, min_horizon_s: float = 1.25, max_horizon_s: float = 1.75, lead_s: float = 1.0) -> None:
+    def __init__(self, min_horizon_s: float = 0.75, max_horizon_s: float = 1.25,
+                 lead_s: float | None = None) -> None:
         if not 0 < min_horizon_s <= max_horizon_s:
             raise ValueError(f"need 0 < min_horizon_s <= max_horizon_s, got {min_horizon_s}, {max_horizon_s}")
-        if not lead_s > 0:
+        if lead_s is not None and not lead_s > 0:
             raise ValueError(f"need lead_s > 0, got {lead_s}")
         self.min_horizon_s = float(min_horizon_s)
         self.max_horizon_s = float(max_horizon_s)
-        self.lead_s = float(lead_s)
+        self.lead_s = float(lead_s) if lead_s is not None else (self.min_horizon_s + self.max_horizon_s) / 2
 
     @property
     def goal_lead_s(self) -> float:
-        """Where evaluation puts the goal: ``lead_s`` seconds ahead."""
+        """Where evaluation puts the goal: ``lead_s`` seconds ahead (the training goals' typical lead)."""
         return self.lead_s
 
     def window_frames(self, fps: float) -> tuple[int, int]:

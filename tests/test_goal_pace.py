@@ -51,19 +51,19 @@ def test_route_pace_goal_is_nearer_where_the_road_turns(env):
     assert len(free), "the route has no free straight stretch"
     s_free = float(route.s[free[0]])
     assert _goal_arc(env, "route", s_free) == pytest.approx(_goal_arc(env, "cruise", s_free), abs=0.05)
-    # in a junction turn the car drives slower, so the goal 1.5 s ahead is nearer than 1.5 s at cruise speed
+    # in a junction turn the car drives slower, so the goal's lead in seconds covers less road than at cruise
     junction = np.flatnonzero((route.piece == ROAD_PIECES.index("junction")) & (np.abs(route.curvature) > 0.05))
     s_turn = float(route.s[junction[0]])
     ahead_route, ahead_cruise = _goal_arc(env, "route", s_turn) - s_turn, _goal_arc(env, "cruise", s_turn) - s_turn
-    assert ahead_cruise == pytest.approx(1.5 * cruise)
+    assert ahead_cruise == pytest.approx(get_task("position")().goal_lead_s * cruise)
     assert ahead_route < 0.75 * ahead_cruise
     with pytest.raises(ValueError, match="goal_pace"):
         GoalProvider(get_task("position")(), 2.0, cruise, pace="sprint")
 
 
 def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
-    """eval.goal_horizon_s=null: a position goal leads by its task's lead_s (1.0 s, chosen on val), whatever
-    its training window, another goal by 1.5 s; a number given to evaluation wins."""
+    """eval.goal_horizon_s=null: a position goal leads by its training window's centre (1.0 s by default) or
+    its lead_s, another goal by 1.5 s; a number given to evaluation wins."""
     cruise, s = env.config.cruise_speed, 10.0
     env.progress = s
 
@@ -71,7 +71,7 @@ def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
         return GoalProvider(spec, 2.0, cruise, horizon_s, pace="cruise").goal_arc_length(env) - s
 
     assert ahead(get_task("position")()) == pytest.approx(1.0 * cruise)
-    assert ahead(get_task("position")(min_horizon_s=0.5, max_horizon_s=0.75)) == pytest.approx(1.0 * cruise)
+    assert ahead(get_task("position")(min_horizon_s=1.25, max_horizon_s=1.75)) == pytest.approx(1.5 * cruise)
     assert ahead(get_task("position")(lead_s=0.8)) == pytest.approx(0.8 * cruise)
     assert ahead(get_task("image")()) == pytest.approx(1.5 * cruise)
     assert ahead(get_task("position")(lead_s=0.8), horizon_s=2.0) == pytest.approx(2.0 * cruise)

@@ -31,8 +31,8 @@ def _items(task_name: str, traj: Trajectory):
 
 def test_window_frames_round_half_up():
     task = get_task("position")()
-    assert task.window_frames(4.0) == (5, 7)
-    assert task.window_frames(10.0) == (13, 18)
+    assert task.window_frames(4.0) == (3, 5)
+    assert task.window_frames(10.0) == (8, 13)
     assert get_task("position")(min_horizon_s=0.1, max_horizon_s=0.1).window_frames(4.0) == (1, 1)
 
 
@@ -50,7 +50,7 @@ def test_gps_goals_in_ego_frame_and_time_window():
         assert item["action_mask"].item() == 1.0
         torch.testing.assert_close(item["goal_pos"], goal)
         offsets.add(offset)
-    assert offsets == {5, 6, 7}  # 1.25-1.75 s at 4 Hz, no negatives
+    assert offsets == {3, 4, 5}  # 0.75-1.25 s at 4 Hz, no negatives
 
 
 def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
@@ -58,13 +58,13 @@ def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
 
     from vint_adapt.train import goal_task
 
-    cfg = OmegaConf.create({"task": {"goal": "position", "goal_options": {"min_horizon_s": 0.75,
-                                                                           "max_horizon_s": 1.25}}})
+    cfg = OmegaConf.create({"task": {"goal": "position", "goal_options": {"min_horizon_s": 1.25,
+                                                                           "max_horizon_s": 1.75}}})
     task = goal_task(cfg)
-    assert task.window_frames(4.0) == (3, 5)
+    assert task.window_frames(4.0) == (5, 7) and task.goal_lead_s == 1.5
     dataset = ViNTDataset([_arc(0.0)], task, seed=1)
-    assert {round(dataset[i]["goal"][0].item()) for i in range(len(dataset))} == {3, 4, 5}
-    assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (5, 7)
+    assert {round(dataset[i]["goal"][0].item()) for i in range(len(dataset))} == {5, 6, 7}
+    assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (3, 5)
     cfg.task.goal_options = {"horizon": 1.0}
     with pytest.raises(ValueError, match=r"task.goal_options .*horizon.* do not fit the 'position' goal"):
         goal_task(cfg)

@@ -1,11 +1,12 @@
-"""Goals at evaluation time: the route point ~1.5 s ahead, handed to the task spec as a :class:`GoalContext`.
+"""Goals at evaluation time: the route point the task's lead ahead, handed to the task spec as a :class:`GoalContext`.
 
 One :class:`GoalProvider` serves every task spec through :meth:`TaskSpec.eval_goal`:
 
 * goal point = the route point ``horizon_s`` ahead of the route point closest to the ego (clamped to the route
   end), with the route heading there. "Ahead" is set by ``pace`` (:data:`GOAL_PACES`): ``route`` — the point
   the autopilot reaches ``horizon_s`` seconds later at its speed plan (slower into turns), which is how the
-  training goals were drawn (a future frame 1.25-1.75 s ahead); ``cruise`` — ``horizon_s * cruise_speed``
+  training goals were drawn (a future frame a window of seconds ahead: ``horizon_s`` defaults to the task's
+  ``goal_lead_s``, the centre of that window for positions and commands); ``cruise`` — ``horizon_s * cruise_speed``
   metres of arc length, however much the road bends;
 * ``position``: that point in the ego frame, normalised by the task spec;
 * ``routing``: the command the task spec derives from it;
