@@ -218,6 +218,18 @@ def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, w
     assert sorted(r["episodes"] for r in rows) == [1, 1, 1, 2]
 
 
+def test_an_evaluation_at_another_goal_lead_is_a_row_of_its_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:
+    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
+    nearer = tmp_path / "eval_nearer"
+    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10",
+            "eval.route_length=40", "eval.goal_horizon_s=0.5", "eval.pictures=false", "logger.wandb=false",
+            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={nearer}", cwd=workspace)
+    rows = [r for r in collect_rows([sweep, nearer]) if r["model"] and Path(r["model"]).parent == job.resolve()]
+    own_lead = json.loads((job / "summary.json").read_text())["evaluation"]["goal_lead_s"]
+    assert sorted(r["goal_lead_s"] for r in rows) == sorted([0.5, own_lead])  # not one replacing the other
+    assert {r["episodes"] for r in rows if r["goal_lead_s"] == 0.5} == {2}
+
+
 def test_a_moved_job_folder_describes_its_own_model(sweep: Path, tmp_path: Path) -> None:
     import shutil
 

@@ -48,22 +48,23 @@ DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
-    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "episodes",
+    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
+    "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
     "global_steps", "trainable_params",
     "total_params",
 )
-# what an evaluation was made in besides its town: the camera the town was seen through and the goal pace.
-# Evaluations written before either existed were top-down with goals at cruise pace.
-DOMAIN_DEFAULTS = {"camera": "topdown", "goal_pace": "cruise"}
+# what an evaluation was made in besides its town: the camera the town was seen through, the goal pace and the
+# goal's lead [s]. Evaluations written before these existed were top-down, with goals 1.5 s ahead at cruise pace.
+DOMAIN_DEFAULTS = {"camera": "topdown", "goal_pace": "cruise", "goal_lead_s": 1.5}
 # the evaluation's figures, as summary.json names them (rows of runs evaluated before a figure existed: empty)
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
-    "train_hours", "train_trajectories", "seed", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
+    "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
     "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
 INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
@@ -216,6 +217,8 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
            "eval_town": record.get("eval.town"), "episodes": record.get("eval.episodes"),
            "camera": record.get("eval.camera") if evaluated else None,
            "goal_pace": record.get("config.eval.goal_pace") if evaluated else None,
+           "goal_lead_s": _goal_lead(record.get("eval.goal_lead_s"), record.get("config.eval.goal_horizon_s"))
+           if evaluated else None,
            **{key: record.get(f"eval.{key}") for key in EVAL_METRICS}}
     return {key: row.get(key) for key in COLUMNS}
 
@@ -294,11 +297,21 @@ def job_row(job: Path) -> dict[str, Any] | None:
     return {key: row.get(key) for key in COLUMNS}
 
 
-def evaluation_domain(evaluation: dict[str, Any]) -> dict[str, str]:
-    """``camera`` and ``goal_pace`` of an evaluation summary (:data:`DOMAIN_DEFAULTS` for older ones)."""
+def evaluation_domain(evaluation: dict[str, Any]) -> dict[str, Any]:
+    """``camera``, ``goal_pace`` and ``goal_lead_s`` of an evaluation summary (:data:`DOMAIN_DEFAULTS` for
+    older ones; before ``goal_lead_s`` was written, the lead was ``eval.goal_horizon_s``)."""
     settings = evaluation.get("settings") or {}
     return {"camera": evaluation.get("camera") or DOMAIN_DEFAULTS["camera"],
-            "goal_pace": settings.get("goal_pace") or DOMAIN_DEFAULTS["goal_pace"]}
+            "goal_pace": settings.get("goal_pace") or DOMAIN_DEFAULTS["goal_pace"],
+            "goal_lead_s": _goal_lead(evaluation.get("goal_lead_s"), settings.get("goal_horizon_s"))}
+
+
+def _goal_lead(written: Any, setting: Any) -> float:
+    """The goal's lead of an evaluation: as written, else its ``eval.goal_horizon_s``, else the old 1.5 s."""
+    for value in (written, setting):
+        if value is not None:
+            return float(value)
+    return DOMAIN_DEFAULTS["goal_lead_s"]
 
 
 def _model_of(job: Path, summary: dict[str, Any], evaluation: dict[str, Any]) -> str | None:
@@ -329,14 +342,14 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
     """One row per evaluated model and town found under ``roots`` (see the module docstring).
 
     A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
-    training job's row; when the same model was evaluated in the same town and domain (camera, goal pace)
+    training job's row; when the same model was evaluated in the same town and domain (camera, goal pace, lead)
     more than once, the evaluation with the most episodes is kept.
     """
     rows = [row for row in (job_row(job) for job in find_job_dirs(roots)) if row is not None]
     best: dict[tuple, dict[str, Any]] = {}
     order: list[tuple] = []
     for index, row in enumerate(rows):
-        key = (_model_key(row["model"]), row["eval_town"], row["camera"], row["goal_pace"]) \
+        key = (_model_key(row["model"]), row["eval_town"], row["camera"], row["goal_pace"], row["goal_lead_s"]) \
             if row["model"] and row["kind"] == "train" else ("row", index)
         if key not in best:
             order.append(key)
@@ -441,21 +454,26 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
 
 
 def domain_tag(row: dict[str, Any]) -> str:
-    """``"topdown, cruise goals"``: the camera and goal pace an evaluated row was driven with."""
+    """``"topdown, cruise goals 1.5 s ahead"``: the camera, goal pace and goal lead a row was driven with."""
     camera = row.get("camera") or DOMAIN_DEFAULTS["camera"]
-    return f"{camera}, {row.get('goal_pace') or DOMAIN_DEFAULTS['goal_pace']} goals"
+    lead = _goal_lead(row.get("goal_lead_s"), None)
+    return f"{camera}, {row.get('goal_pace') or DOMAIN_DEFAULTS['goal_pace']} goals {lead:g} s ahead"
 
 
 def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], str]:
     """How tables and curves name a row's method family, so that they never average different set-ups.
 
     The family alone where that is unambiguous, else tagged: ``ViNT [pretrain]`` when ``rows`` adapt more than
-    one pretrained backbone, ``[forward, route goals]`` (:func:`domain_tag`) when evaluations of more than one
-    domain are present, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
-    than one :func:`recipe_tag`, all as ``[pretrain, topdown, cruise goals, lr 3e-3]``.
+    one pretrained backbone, ``[forward, route goals 1 s ahead]`` (:func:`domain_tag`) when evaluations of one
+    goal modality were made in more than one domain, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
+    than one :func:`recipe_tag`, all as ``[pretrain, topdown, cruise goals 1.5 s ahead, lr 3e-3]``.
     """
     several_backbones = len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
-    several_domains = len({domain_tag(r) for r in rows if r.get("success") is not None}) > 1
+    # goal modalities are given at leads of their own, so domains are compared within one modality
+    domains: dict[Any, set[str]] = defaultdict(set)
+    for row in rows:
+        if row.get("success") is not None:
+            domains[row.get("goal")].add(domain_tag(row))
     recipes: dict[tuple[str, str | None], set[str | None]] = defaultdict(set)
     for row in rows:
         recipes[(row["family"], backbone_tag(row.get("backbone")))].add(recipe_tag(row))
@@ -463,7 +481,7 @@ def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], st
     def key(row: dict[str, Any]) -> str:
         backbone, recipe = backbone_tag(row.get("backbone")), recipe_tag(row)
         tags = [backbone] if several_backbones and backbone else []
-        if several_domains and row.get("success") is not None:
+        if row.get("success") is not None and len(domains[row.get("goal")]) > 1:
             tags.append(domain_tag(row))
         if recipe and len(recipes[(row["family"], backbone)]) > 1:
             tags.append(recipe)
