@@ -465,8 +465,9 @@ def family_keys(rows: Sequence[dict[str, Any]]) -> Callable[[dict[str, Any]], st
 
     The family alone where that is unambiguous, else tagged: ``ViNT [pretrain]`` when ``rows`` adapt more than
     one pretrained backbone, ``[forward, route goals 1 s ahead]`` (:func:`domain_tag`) when evaluations of one
-    goal modality were made in more than one domain, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on one backbone) holds more
-    than one :func:`recipe_tag`, all as ``[pretrain, topdown, cruise goals 1.5 s ahead, lr 3e-3]``.
+    goal modality were made in more than one domain, ``ViNT (frozen backbone) [lr 3e-3]`` when a family (on
+    one backbone) holds more than one :func:`recipe_tag`, all as
+    ``[pretrain, topdown, cruise goals 1.5 s ahead, lr 3e-3]``.
     """
     several_backbones = len({backbone_tag(r.get("backbone")) for r in rows if r.get("backbone")}) > 1
     # goal modalities are given at leads of their own, so domains are compared within one modality
