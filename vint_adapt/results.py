@@ -64,8 +64,8 @@ EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
-    "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss", "train_seconds",
-    "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
+    "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
+    "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
 INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
            "total_params"}

@@ -397,7 +397,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
         save_lora(trainable, run_dir / "lora_adapter", base_checkpoint=base)
         merged = merge_lora(trainable)
-    meta = dict(task=cfg.task.name, goal=cfg.task.goal, goal_options=goal_options(cfg), waypoint_spacing=cfg.data.waypoint_spacing,
+    meta = dict(task=cfg.task.name, goal=cfg.task.goal, goal_options=goal_options(cfg),
+                waypoint_spacing=cfg.data.waypoint_spacing,
                 metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps),
                 camera=run_camera(cfg))
     model_path = save_model(run_dir / MODEL_FILE, merged, spec, **meta)
