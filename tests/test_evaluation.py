@@ -72,13 +72,14 @@ def test_goal_provider_position_routing_image():
     env = make_env("test", settings)
     env.reset(seed=3, options={"route": episode_route(env.town, 3, 70.0)})
     cruise = env.config.cruise_speed
-    position = GoalProvider(get_task("position")(), 2.0, cruise, pace="cruise")(env)
+    spec = get_task("position")()
+    position = GoalProvider(spec, 2.0, cruise, pace="cruise")(env)
     assert position.shape == (1, 2) and position.dtype == torch.float32
-    goal_sim, heading = env.route.pose_at(env.progress + 1.5 * cruise)
+    goal_sim, heading = env.route.pose_at(env.progress + spec.goal_lead_s * cruise)  # the task's own lead
     ego, yaw = env.ego_pose()
     expected = to_robot_frame(sim_to_world(goal_sim, heading)[0], ego, yaw) / 2.0
     np.testing.assert_allclose(position[0].numpy(), expected, atol=1e-5)
-    assert expected[0] > 0.9 * 1.5 * cruise / 2.0  # ahead (the start of a route is a straight road)
+    assert expected[0] > 0.9 * spec.goal_lead_s * cruise / 2.0  # ahead (the start of a route is a straight road)
     command = GoalProvider(get_task("routing")(), 2.0, cruise)(env)
     assert command.dtype == torch.int64 and command.shape == (1,)
     image = GoalProvider(get_task("image")(), 2.0, cruise)
