@@ -3,11 +3,13 @@
 # this session's position goals, chosen on val too: drawn 0.75-1.25 s ahead in training and given 1.0 s ahead
 # in evaluation (the position task's defaults now). 1 and 4 target trajectories (data.hours 0.01 / 0.06 of the
 # study's 0.35 h pool), seeds 0-2, each evaluated once in the held-out test town with 50 episodes
-# (outputs/s15/test_gps/<task>_h<hours>_s<seed>).
+# (outputs/s15/test_gps/<task>_h<hours>_s<seed>). Scratch with the same goals: add task=scratch.
 #   python -m vint_adapt -m +experiment=s15_test_gps
 defaults:
   - /study/s8_adapt
   - override /task: gps_frozen_encoder
+task:
+  goal: position  # for task=scratch too, whose recipe defaults to image goals
 eval:
   env: test
   episodes: 50
