@@ -41,6 +41,11 @@ class TaskSpec(ABC):
     default_adapter: ClassVar[str] = ""
     uses_negatives: ClassVar[bool] = False
 
+    def options(self) -> dict:
+        """The keyword arguments that rebuild this spec (saved in model files, so a model is evaluated with the
+        task it trained with even after a default changes)."""
+        return {}
+
     @property
     def goal_lead_s(self) -> float:
         """Seconds ahead on the route where closed-loop evaluation puts the goal (``eval.goal_horizon_s=null``)."""

@@ -44,6 +44,10 @@ class PositionTask(TaskSpec):
         self.max_horizon_s = float(max_horizon_s)
         self.lead_s = float(lead_s) if lead_s is not None else (self.min_horizon_s + self.max_horizon_s) / 2
 
+    def options(self) -> dict:
+        """``min_horizon_s``, ``max_horizon_s`` and ``lead_s``, resolved (see :meth:`TaskSpec.options`)."""
+        return {"min_horizon_s": self.min_horizon_s, "max_horizon_s": self.max_horizon_s, "lead_s": self.lead_s}
+
     @property
     def goal_lead_s(self) -> float:
         """Where evaluation puts the goal: ``lead_s`` seconds ahead (the training goals' typical lead)."""

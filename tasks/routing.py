@@ -44,6 +44,11 @@ class RoutingTask(PositionTask):
         super().__init__(min_horizon_s, max_horizon_s)
         self.threshold = float(threshold)
 
+    def options(self) -> dict:
+        """The position task's options and the command ``threshold`` (routing has no lead of its own)."""
+        options = {key: value for key, value in super().options().items() if key != "lead_s"}
+        return {**options, "threshold": self.threshold}
+
     def training_goal(
         self, draw: GoalDraw, trajectories: Sequence[Trajectory], goal_pos: np.ndarray
     ) -> torch.Tensor:

@@ -65,6 +65,10 @@ def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
     dataset = ViNTDataset([_arc(0.0)], task, seed=1)
     assert {round(dataset[i]["goal"][0].item()) for i in range(len(dataset))} == {5, 6, 7}
     assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (3, 5)
+    assert type(task)(**task.options()).options() == task.options() == {"min_horizon_s": 1.25, "max_horizon_s": 1.75,
+                                                                           "lead_s": 1.5}
+    routing = get_task("routing")(threshold=0.3)
+    assert type(routing)(**routing.options()).threshold == 0.3 and get_task("image")().options() == {}
     cfg.task.goal_options = {"horizon": 1.0}
     with pytest.raises(ValueError, match=r"task.goal_options .*horizon.* do not fit the 'position' goal"):
         goal_task(cfg)

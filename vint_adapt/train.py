@@ -44,7 +44,7 @@ TRAINED_PARTS_FILE = "trained_parts.pt"
 
 
 def goal_options(cfg: DictConfig) -> dict[str, Any]:
-    """``cfg.task.goal_options`` as a plain dict (saved with the model, so evaluation rebuilds the same task)."""
+    """``cfg.task.goal_options`` as a plain dict."""
     options = cfg.task.get("goal_options")
     return OmegaConf.to_container(options, resolve=True) if options else {}
 
@@ -397,7 +397,7 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
         save_lora(trainable, run_dir / "lora_adapter", base_checkpoint=base)
         merged = merge_lora(trainable)
-    meta = dict(task=cfg.task.name, goal=cfg.task.goal, goal_options=goal_options(cfg),
+    meta = dict(task=cfg.task.name, goal=cfg.task.goal, goal_options=getattr(task, "options", dict)(),
                 waypoint_spacing=cfg.data.waypoint_spacing,
                 metric_waypoint_spacing=float(train[0].metric_waypoint_spacing), fps=float(train[0].fps),
                 camera=run_camera(cfg))
