@@ -88,3 +88,15 @@ mkdir -p results
 "$PY" -m vint_adapt -m +experiment=s6_test
 "$PY" -m vint_adapt -m +experiment=s6_test_references
 "$PY" -m vint_adapt.results outputs/s6 --out results/table_session6.csv
+
+# session 15 (issues 16, 18): GPS goals 0.75-1.25 s ahead, given 1.0 s ahead (chosen on val, see results/README.md);
+# the session-14 recipe as the reference, scratch on 1 and 4 target trajectories, all once in the test town
+"$PY" -m vint_adapt -m +experiment=s15_test_gps
+"$PY" -m vint_adapt -m +experiment=s15_test_gps task=scratch data.hours=0.06 seed=0
+"$PY" -m vint_adapt -m +experiment=s14_test_gps hydra.sweep.dir=outputs/s15/test
+"$PY" -m vint_adapt -m +experiment=s12_test_gps task=scratch data.hours=0.01 seed=0,1 hydra.sweep.dir=outputs/s15/test
+for s in 0 1; do
+  "$PY" -m vint_adapt task=evaluate env=test eval.episodes=50 checkpoint=outputs/s15/test/scratch_h0.01_s$s/model.pt \
+    hydra.run.dir=outputs/s15/test_lead1.0/scratch_h0.01_s$s
+done
+"$PY" -m vint_adapt.results outputs/s15/test_gps outputs/s15/test outputs/s15/test_lead1.0 --out results/table_session15.csv

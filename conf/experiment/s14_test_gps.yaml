@@ -7,6 +7,9 @@
 defaults:
   - /study/s8_adapt
   - override /task: gps_frozen_encoder
+task:
+  # the position goals of the time (session 15 moved the default to 0.75-1.25 s, given 1.0 s ahead)
+  goal_options: {min_horizon_s: 1.25, max_horizon_s: 1.75, lead_s: 1.5}
 eval:
   env: test
   episodes: 50

@@ -11,3 +11,6 @@ hydra:
   sweeper:
     params:
       optim.lr: 1e-3,3e-3,1e-2
+# the position goals of the time (session 15 moved the default to 0.75-1.25 s, given 1.0 s ahead)
+task:
+  goal_options: {min_horizon_s: 1.25, max_horizon_s: 1.75, lead_s: 1.5}

@@ -15,3 +15,6 @@ eval:
   episodes: 10
 logger:
   wandb: false
+# the position goals of the time (session 15 moved the default to 0.75-1.25 s, given 1.0 s ahead)
+task:
+  goal_options: {min_horizon_s: 1.25, max_horizon_s: 1.75, lead_s: 1.5}

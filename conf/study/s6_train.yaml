@@ -16,3 +16,5 @@ logger:
   wandb: false
 task:
   evaluate_after: false
+  # the position goals of the time (session 15 moved the default to 0.75-1.25 s, given 1.0 s ahead)
+  goal_options: {min_horizon_s: 1.25, max_horizon_s: 1.75, lead_s: 1.5}
