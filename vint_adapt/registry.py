@@ -113,6 +113,16 @@ def get_task(name: str) -> Callable[..., Any]:
     return TASKS.get(name)
 
 
+def make_task(name: str, options: dict[str, Any] | None = None) -> Any:
+    """The task spec registered as ``name``, built with ``options`` (``task.goal_options``, or those a model
+    file saved); options the spec does not take are refused with a ValueError naming them and the goal."""
+    options = dict(options or {})
+    try:
+        return get_task(name)(**options)
+    except TypeError as err:
+        raise ValueError(f"task.goal_options {options} do not fit the '{name}' goal: {err}") from None
+
+
 def available_adapters() -> list[str]:
     """Names of all known adapters, built-in and from entry points."""
     return ADAPTERS.available()

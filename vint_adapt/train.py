@@ -23,7 +23,7 @@ from vint_adapt.checkpoint import CheckpointError
 from vint_adapt.data.sampling import SamplingConfig
 from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
-from vint_adapt.registry import get_task
+from vint_adapt.registry import get_task, make_task
 from vint_adapt.run_folder import LAST_CHECKPOINT, claim_run_dir
 from vint_adapt.training.build import (
     architecture,
@@ -43,19 +43,10 @@ MODEL_FILE = "model.pt"
 TRAINED_PARTS_FILE = "trained_parts.pt"
 
 
-def goal_options(cfg: DictConfig) -> dict[str, Any]:
-    """``cfg.task.goal_options`` as a plain dict."""
-    options = cfg.task.get("goal_options")
-    return OmegaConf.to_container(options, resolve=True) if options else {}
-
-
 def goal_task(cfg: DictConfig) -> Any:
-    """The task spec of ``cfg.task.goal`` built with ``cfg.task.goal_options``; a wrong option is named."""
-    options = goal_options(cfg)
-    try:
-        return get_task(cfg.task.goal)(**options)
-    except TypeError as err:
-        raise ValueError(f"task.goal_options {options} do not fit the '{cfg.task.goal}' goal: {err}") from None
+    """The task spec of ``cfg.task.goal`` built with ``cfg.task.goal_options`` (:func:`make_task`)."""
+    options = cfg.task.get("goal_options")
+    return make_task(cfg.task.goal, OmegaConf.to_container(options, resolve=True) if options else {})
 
 
 def pretrained_backbone(cfg: DictConfig) -> str:

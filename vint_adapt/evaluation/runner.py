@@ -497,14 +497,14 @@ def make_policy(kind_or_path: str, town: Any, settings: EvalConfig, waypoint_spa
     if kind_or_path == "autopilot":
         return AutopilotPolicy(), {}
     from vint_adapt.checkpoint import load_checkpoint
-    from vint_adapt.registry import get_task
+    from vint_adapt.registry import make_task
     from vint_adapt.training.build import load_model
 
     path = resolve_checkpoint(kind_or_path)
     payload = load_checkpoint(path)
     model = load_model(path)
     goal = payload.get("goal") or "image"
-    spec = get_task(goal)(**(payload.get("goal_options") or {}))  # the task the model was trained with
+    spec = make_task(goal, payload.get("goal_options"))  # the task the model was trained with
     metric = payload.get("metric_waypoint_spacing")
     metric = float(metric) if metric is not None else float(town.cruise_speed) / DATA_FPS
     model_spacing = int(payload.get("waypoint_spacing") or waypoint_spacing)

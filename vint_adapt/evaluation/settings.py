@@ -15,7 +15,6 @@ from typing import Any, Optional
 from vint_adapt.evaluation.controller import ControllerConfig
 
 
-
 class GoalPace(StrEnum):
     """What "ahead" means for the goal (``eval.goal_pace``)."""
 
