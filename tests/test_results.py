@@ -230,6 +230,35 @@ def test_an_evaluation_at_another_goal_lead_is_a_row_of_its_own(sweep: Path, wor
     assert {r["episodes"] for r in rows if r["goal_lead_s"] == 0.5} == {2}
 
 
+def test_rows_name_the_goal_window_their_models_trained_on(sweep: Path, tmp_path: Path) -> None:
+    from vint_adapt.results import goal_window
+
+    rows = collect_rows([sweep])
+    gps = [r for r in rows if r["goal"] == "position"]
+    assert gps and {r["goal_window_s"] for r in gps} == {"0.75-1.25"}  # the position task's default
+    # the window travels with the model: its training summary and its evaluation both record it
+    job = Path(gps[0]["model"]).parent
+    trained = json.loads((job / "train_summary.json").read_text())
+    assert trained["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.25, "lead_s": 1.0}
+    evaluation = json.loads((job / "summary.json").read_text())["evaluation"]
+    assert evaluation["goal_options"] == trained["goal_options"] and evaluation["goal_lead_s"] == 1.0
+    assert goal_window("position", {"min_horizon_s": 0.5, "max_horizon_s": 1.0}, None) == "0.5-1"
+    assert goal_window("position", {}, None) == "1.25-1.75"  # a model that wrote nothing down: the old default
+    assert goal_window("routing", None, str(tmp_path / "missing.pt")) == "1.25-1.75"
+    assert goal_window("image", None, None) is None
+
+
+def test_goal_windows_of_one_family_are_kept_apart() -> None:
+    def row(window, success):
+        return {"kind": "train", "family": "ViNT (frozen encoder)", "goal": "position", "data_hours": 0.06,
+                "train_hours": 0.06, "seed": 0, "success": success, "eval_town": "val", "global_steps": 800,
+                "backbone": "weights/vint.pt", "lr": 5e-4, "goal_window_s": window}
+
+    table = {r["method"]: r["Positions success"] for r in paper_table([row("0.5-1", 0.9), row("0.75-1.25", 0.7)])}
+    assert table == {"ViNT (frozen encoder) [lr 5e-4, trained on goals 0.5-1 s ahead]": pytest.approx(0.9),
+                     "ViNT (frozen encoder) [lr 5e-4, trained on goals 0.75-1.25 s ahead]": pytest.approx(0.7)}
+
+
 def test_a_moved_job_folder_describes_its_own_model(sweep: Path, tmp_path: Path) -> None:
     import shutil
 

@@ -49,7 +49,7 @@ COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
     "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
-    "episodes",
+    "goal_window_s", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
@@ -59,6 +59,13 @@ COLUMNS = (
 # what an evaluation was made in besides its town: the camera the town was seen through, the goal pace and the
 # goal's lead [s]. Evaluations written before these existed were top-down, with goals 1.5 s ahead at cruise pace.
 DOMAIN_DEFAULTS = {"camera": "topdown", "goal_pace": "cruise", "goal_lead_s": 1.5}
+# the window [s] ahead that position and routing goals were drawn from in training, for models that did not
+# write theirs down (the default until session 15, which moved the position goals nearer)
+LEGACY_GOAL_WINDOW = {"position": (1.25, 1.75), "routing": (1.25, 1.75)}
+# model files of session 15 saved only the options given on the command line ({} for the defaults), and all
+# of them were trained after the position default moved to 0.75-1.25 s (commit b5121b2); later files save
+# the resolved options
+SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 # the evaluation's figures, as summary.json names them (rows of runs evaluated before a figure existed: empty)
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
@@ -211,6 +218,9 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
         model = record.get("eval.checkpoint")
         training = {"task": record.get("eval.task"), "goal": record.get("eval.goal"), "freeze": "", "lora": False}
     evaluated = record.get("eval.town") is not None
+    training["goal_window_s"] = goal_window(
+        training.get("goal"), _options(record, "eval.goal_options.") or _options(trained, "train.goal_options.")
+        or _options(trained, "config.task.goal_options."), model)
     # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
     row = {"job_dir": str(job), "model": model, "method": method, "family": family,
            "kind": "train" if trained else kind, **training,
@@ -284,7 +294,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
             _get(cfg, "backbone.checkpoint") if init == "pretrained" else None)
     row: dict[str, Any] = {
         "job_dir": str(job), "model": model, "method": method, "family": family, "kind": kind, "task": task,
-        "goal": goal, "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
+        "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model), "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
         "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),
@@ -312,6 +322,36 @@ def _goal_lead(written: Any, setting: Any) -> float:
         if value is not None:
             return float(value)
     return DOMAIN_DEFAULTS["goal_lead_s"]
+
+
+def _options(record: dict[str, Any], prefix: str) -> dict[str, Any]:
+    """The entries of a flattened record under ``prefix``, with the prefix cut off."""
+    return {key[len(prefix):]: value for key, value in record.items() if key.startswith(prefix)}
+
+
+def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | None) -> str | None:
+    """``"0.5-1"``: the window [s] a row's position or routing goals were drawn from in training.
+
+    From ``options`` (the goal task's options as a run recorded them) when they hold the window, else from the
+    model file (which has saved them since session 15), else :data:`LEGACY_GOAL_WINDOW`; None for goals that
+    have no window (images).
+    """
+    window_keys = {"min_horizon_s", "max_horizon_s"}
+    options, defaults = dict(options or {}), LEGACY_GOAL_WINDOW
+    if not window_keys <= options.keys() and model and Path(model).is_file():
+        from vint_adapt.checkpoint import CheckpointError, load_checkpoint
+
+        try:
+            saved = load_checkpoint(model).get("goal_options")
+        except CheckpointError:  # not a readable model file: the legacy window
+            saved = None
+        if saved is not None:
+            options = {**saved, **options}
+            defaults = SESSION15_DEFAULT_WINDOW  # the file knew options, but saved only those given
+    if window_keys <= options.keys():
+        return f"{float(options['min_horizon_s']):g}-{float(options['max_horizon_s']):g}"
+    default = defaults.get(goal or "")
+    return f"{default[0]:g}-{default[1]:g}" if default else None
 
 
 def _model_of(job: Path, summary: dict[str, Any], evaluation: dict[str, Any]) -> str | None:
@@ -446,6 +486,8 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
     if row.get("lr") is None:
         return None
     parts = [f"lr {_short_number(row['lr'])}"]
+    if row.get("goal_window_s"):
+        parts.append(f"trained on goals {row['goal_window_s']} s ahead")
     if row.get("adapter_lr") is not None and row["adapter_lr"] != row["lr"]:
         parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
     if row.get("colour_jitter"):

@@ -396,7 +396,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     if base and not cfg.lora.enabled:
         save_trained_parts(run_dir / TRAINED_PARTS_FILE, model, spec, base=base, **meta)
     summary = {
-        "task": cfg.task.name, "goal": cfg.task.goal, "adapter": spec["name"], "freeze": list(cfg.task.freeze),
+        "task": cfg.task.name, "goal": cfg.task.goal, "goal_options": meta["goal_options"], "adapter": spec["name"],
+        "freeze": list(cfg.task.freeze),
         "lora": bool(cfg.lora.enabled), "train_hours": hours_of(train), "train_trajectories": len(train),
         "seed": cfg.seed, "trainable_params": n_trainable, "total_params": n_total,
         "train_seconds": train_seconds, "global_steps": trainer.global_step, "datasets": roots,

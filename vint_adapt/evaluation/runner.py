@@ -107,6 +107,8 @@ class Policy:
     policy_hz = 4
     waypoint_dt = 0.25  # [s] between consecutive waypoints: their spacing over it is the speed they ask for
     steer: Any = None
+    goal_lead_s: float | None = None  # [s] how far ahead on the route the goal is given (goal-driven policies)
+    goal_options: dict[str, Any] | None = None  # the goal task's resolved options (TaskSpec.options)
 
     def reset(self, env: Any) -> None:
         """Called after each ``env.reset``."""
@@ -186,6 +188,8 @@ class ModelPolicy(Policy):
         self.goal = goal_name or getattr(spec, "name", None)
         self.normalizer = float(normalizer)
         self.goals = GoalProvider(spec, normalizer, cruise_speed, goal_horizon_s, goal_pace)
+        self.goal_lead_s = self.goals.horizon_s
+        self.goal_options = dict(spec.options()) if hasattr(spec, "options") else None
         self.context = int(model.context_size) + 1
         self.policy_hz = int(policy_hz)
         self.waypoint_dt = int(waypoint_spacing) / self.policy_hz
@@ -412,7 +416,7 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
     wall = float(sum(r.wall_s for r in results))
     summary: dict[str, Any] = {
         "schema": SCHEMA, "policy": policy.name, "checkpoint": meta.get("checkpoint"), "task": meta.get("task"),
-        "goal": policy.goal, "goal_lead_s": getattr(getattr(policy, "goals", None), "horizon_s", None),
+        "goal": policy.goal, "goal_lead_s": policy.goal_lead_s, "goal_options": policy.goal_options,
         "town": config.name, "town_role": config.role, "camera": config.camera,
         "episodes": len(results),
         "seed": settings.seed, "max_steps": settings.max_steps, "route_length": float(settings.route_length),
