@@ -51,6 +51,11 @@ class TaskSpec(ABC):
         """Seconds ahead on the route where closed-loop evaluation puts the goal (``eval.goal_horizon_s=null``)."""
         return DEFAULT_GOAL_LEAD_S
 
+    def mirror_goal(self, goal: torch.Tensor) -> torch.Tensor:
+        """The goal of the left-right mirrored sample (``data.mirror``); a task that cannot mirror says so."""
+        raise ValueError(f"the '{self.name}' goal cannot be mirrored left-right: set data.mirror=0, or give "
+                         f"{type(self).__name__} a mirror_goal method")
+
     @abstractmethod
     def draw_goal(
         self,

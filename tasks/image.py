@@ -39,6 +39,10 @@ class ImageTask(TaskSpec):
         """The goal frame as uint8 ``[3, H, W]``."""
         return frames_to_channels(trajectories[draw.traj_index].frames[draw.goal_time][None])
 
+    def mirror_goal(self, goal: torch.Tensor) -> torch.Tensor:
+        """The goal frame ``[3, H, W]`` flipped left-right, as the context frames are."""
+        return torch.flip(goal, dims=[-1])
+
     def eval_goal(self, ctx: GoalContext) -> torch.Tensor:
         """The frame rendered at the route goal pose, uint8 ``[3, H, W]``."""
         if ctx.goal_frame is None:

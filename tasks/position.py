@@ -81,3 +81,7 @@ class PositionTask(TaskSpec):
         """The route goal point in the ego frame, normalised as in training, float32 ``[2]``."""
         pos = goal_in_ego_frame(ctx.ego_position, ctx.ego_yaw, ctx.goal_position, ctx.normalizer)
         return torch.as_tensor(pos, dtype=torch.float32)
+
+    def mirror_goal(self, goal: torch.Tensor) -> torch.Tensor:
+        """The mirrored goal position: its lateral coordinate (y, left) negated."""
+        return goal * torch.tensor([1.0, -1.0], dtype=goal.dtype)

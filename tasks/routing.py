@@ -55,6 +55,11 @@ class RoutingTask(PositionTask):
         """Command index of the drawn future position, int64 scalar."""
         return torch.tensor(command_from_lateral(float(goal_pos[1]), self.threshold), dtype=torch.int64)
 
+    def mirror_goal(self, goal: torch.Tensor) -> torch.Tensor:
+        """The mirrored command: left and right swapped, straight kept."""
+        swapped = {LEFT: RIGHT, RIGHT: LEFT}.get(int(goal), int(goal))
+        return torch.tensor(swapped, dtype=torch.int64)
+
     def eval_goal(self, ctx: GoalContext) -> torch.Tensor:
         """Command index of the route goal point, int64 scalar."""
         pos = super().eval_goal(ctx)

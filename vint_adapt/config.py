@@ -122,6 +122,9 @@ class DataConfig(GoalSampling):
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
     skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
     colour_jitter: float = 0.0  # 0..1: random per-sample colour transform of training frames (data/augment.py)
+    # 0..1: the probability a training sample is mirrored left-right, frames, labels and goal alike
+    # (data/augment.py: mirror_item); lane keeping is symmetric, a bias learnt from a few drives is not
+    mirror: float = 0.0
     # the camera of every town this run collects, reads and (after training) drives: topdown | forward; null =
     # each town's own. model.pt records it, and evaluating that model renders any town with it
     camera: Optional[str] = None
@@ -315,7 +318,8 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("data.window_group", _positive, ">= 1"), ("data.num_workers", _non_negative, ">= 0"),
     ("data.waypoint_spacing", _positive, ">= 1"), ("data.min_dist_cat", _non_negative, ">= 0"),
     ("data.max_action_distance", _positive, ">= 1"), ("data.end_slack", _non_negative, ">= 0"),
-    ("data.colour_jitter", _unit_interval, "in [0, 1]"), ("data.metric_waypoint_spacing", _positive, "> 0"),
+    ("data.colour_jitter", _unit_interval, "in [0, 1]"), ("data.mirror", _unit_interval, "in [0, 1]"),
+    ("data.metric_waypoint_spacing", _positive, "> 0"),
     ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
     ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),
     ("optim.adapter_lr", _non_negative, ">= 0"), ("optim.bn_calibration_batches", _non_negative, ">= 0"),

@@ -172,19 +172,20 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
 
 def frozen_obs_features(
     cfg: DictConfig, model: ViNT, train: list, val: list
-) -> tuple[torch.Tensor | None, tuple[list[int], list[int]] | None]:
+) -> tuple[torch.Tensor | None, tuple[list[int], list[int]] | None, int | None]:
     """With a frozen observation encoder, its per-frame features for every train and val frame.
 
     Read from (or written to) the on-disk feature cache, keyed on the encoder weights and the frames, so
-    training steps never run the frozen EfficientNet. Returns ``(table [N, 1280], (train, val) row offsets)``,
-    or ``(None, None)`` when the encoder trains (or LoRA wraps the model).
+    training steps never run the frozen EfficientNet. Returns ``(table [N, 1280], (train, val) row offsets,
+    mirror offset)``, or Nones when the encoder trains (or LoRA wraps the model). With ``data.mirror`` the
+    table also holds the features of the left-right flipped training frames, from the mirror offset on.
     """
     from vint_adapt.model.freezing import is_frozen
 
     # a GNM's encoder sees its frames stacked, never one at a time: nothing per frame to cache
     if not (isinstance(model, ViNT) and is_frozen(model.obs_encoder) and cfg.data.feature_cache
             and not cfg.lora.enabled):
-        return None, None
+        return None, None, None
     from vint_adapt.model.feature_cache import FrameFeatureCache
 
     cache = FrameFeatureCache(Path(cfg.paths.cache_dir) / "features", dtype=torch.float32)
@@ -195,9 +196,15 @@ def frozen_obs_features(
             offsets[split].append(row)
             tables.append(cache.get_or_compute(model.obs_encoder, traj.frames))
             row += len(traj)
+    mirror_offset = row
+    if cfg.data.mirror:
+        for traj in train:
+            flipped = np.ascontiguousarray(np.asarray(traj.frames)[:, :, ::-1])  # [T, H, W, 3] along W
+            tables.append(cache.get_or_compute(model.obs_encoder, flipped))
+            row += len(traj)
     log.info(f"frozen observation encoder: {row} frame features ready in {time.time() - started:.1f} s "
              f"({cache.hits} cached, {cache.misses} computed); training steps skip the encoder")
-    return torch.cat(tables), offsets
+    return torch.cat(tables), offsets, mirror_offset
 
 
 def adapt_frozen_batchnorm(cfg: DictConfig, model: ViNT, train: list) -> None:
@@ -350,11 +357,11 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     sampling = SamplingConfig.from_config(cfg.data, cfg.backbone.context_size, cfg.backbone.len_traj_pred)
     if cfg.optim.recalibrate_frozen_bn and resume is None:  # a resumed run has its statistics in the checkpoint
         adapt_frozen_batchnorm(cfg, model, train)
-    features, offsets = frozen_obs_features(cfg, model, train, val)
+    features, offsets, mirror_offset = frozen_obs_features(cfg, model, train, val)
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
         window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,
-        skip_perturbed=cfg.data.skip_perturbed,
+        skip_perturbed=cfg.data.skip_perturbed, mirror=cfg.data.mirror, mirror_offset=mirror_offset,
     )
     module = ViNTModule(
         trainable, OmegaConf.to_object(cfg.optim), learn_angle=cfg.backbone.learn_angle, seed=cfg.seed,

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from vint_adapt.data.augment import check_strength, mirror_item
 from vint_adapt.data.labels import action_labels
 from vint_adapt.data.sampling import (
     SamplingConfig,
@@ -33,6 +34,9 @@ class ViNTDataset(Dataset):
     ``[H, 4]`` (``[H, 2]`` without ``learn_angle``), ``action_mask`` float32 0/1, ``goal_pos`` float32
     ``[2]`` (zeros for negatives: the official value there is a meaningless current-trajectory pose).
 
+    With ``mirror`` p > 0 an item is mirrored left-right with probability p (:func:`~vint_adapt.data.augment.
+    mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored frames).
+
     Draws depend only on ``(seed, epoch, index)``. The epoch sits in shared memory, so
     :meth:`set_epoch` reaches DataLoader workers, persistent ones included.
     """
@@ -48,6 +52,8 @@ class ViNTDataset(Dataset):
         seed: int = 0,
         frame_offsets: Sequence[int] | None = None,
         skip_perturbed: bool = True,
+        mirror: float = 0.0,
+        mirror_offset: int | None = None,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
@@ -55,6 +61,16 @@ class ViNTDataset(Dataset):
         # ``traj_index``
         self.frame_offsets = None if frame_offsets is None else np.asarray(frame_offsets, dtype=np.int64)
         self.task = task
+        # data.mirror: items mirrored left-right with this probability (data/augment.py: mirror_item); their
+        # frames' rows in the per-frame table are ``mirror_offset`` further on
+        self.mirror = check_strength(mirror, "data.mirror")
+        from vint_adapt.tasks.base import TaskSpec
+
+        if self.mirror and getattr(type(task), "mirror_goal", TaskSpec.mirror_goal) is TaskSpec.mirror_goal:
+            TaskSpec.mirror_goal(task, None)  # raises, naming the task that cannot mirror its goals
+        if self.mirror and frame_offsets is not None and mirror_offset is None:
+            raise ValueError("data.mirror with a per-frame table needs mirror_offset, the mirrored frames' first row")
+        self.mirror_offset = mirror_offset
         self.config = sampling if sampling is not None else SamplingConfig()
         self.learn_angle = learn_angle
         self.normalize = normalize
@@ -123,4 +139,6 @@ class ViNTDataset(Dataset):
         if self.frame_offsets is not None:
             item["obs_index"] = torch.from_numpy(self.frame_offsets[sample.traj_index] + context_times)
             item["traj_index"] = torch.tensor(sample.traj_index, dtype=torch.int64)
+        if self.mirror and rng.random() < self.mirror:  # drawn after the goal: the goal draws stay as without
+            item = mirror_item(item, self.task, self.mirror_offset)
         return item

@@ -111,13 +111,21 @@ class ViNTDataModule(pl.LightningDataModule):
         window_group: int = 1,
         learn_angle: bool = True,
         skip_perturbed: bool = True,
+        mirror: float = 0.0,
+        mirror_offset: int | None = None,
     ) -> None:
+        """``mirror``: the probability a training item is mirrored left-right (``data.mirror``; validation
+        items never are); ``mirror_offset``: with ``frame_offsets``, the first row of the mirrored training
+        frames in that table (by default they get rows past the training frames' own)."""
         super().__init__()
         # items carry their frames' rows in a table (the feature cache's, else one per split): shared frames
         # are found by them
         train_offsets, val_offsets = frame_offsets or (trajectory_offsets(train), trajectory_offsets(val))
+        if mirror_offset is None and frame_offsets is None:
+            mirror_offset = sum(len(t) for t in train)
         options = dict(learn_angle=learn_angle, skip_perturbed=skip_perturbed)
-        self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets, **options)
+        self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets, mirror=mirror,
+                                     mirror_offset=mirror_offset, **options)
         self.val_set = (ViNTDataset(val, task, sampling, seed=seed + 1, frame_offsets=val_offsets, **options)
                         if val else None)
         if len(self.train_set) == 0:
