@@ -11,9 +11,11 @@ One :class:`GoalProvider` serves every task spec through :meth:`TaskSpec.eval_go
 * ``position``: that point in the ego frame, normalised by the task spec;
 * ``routing``: the command the task spec derives from it;
 * ``image`` (or any spec with ``needs_goal_frame = True``): the egocentric frame rendered at that route pose
-  by the env's own :class:`~vint_adapt.sim.camera.EgoCamera`. It is drawn from the **static map only**
-  (no traffic, no parked cars, no ego): the goal is a place, not a moment, and a goal photo taken "in the
-  future" could not know where traffic will be.
+  by the env's own camera. It shows the **static map and the ego car** at the goal pose, and no traffic or
+  parked cars: the goal is a place, not a moment, and a goal photo taken "in the future" could not know where
+  traffic will be. The ego is drawn because the camera's own car is in every frame it takes (the top-down
+  view shows it at a fixed spot; the forward camera skips it): every training goal, a recorded future frame,
+  shows it, and a goal frame without it is an input the model never saw (results/README.md, session 16).
 
 World / robot frame conventions are those of :mod:`vint_adapt.geometry`.
 """
@@ -86,7 +88,10 @@ class GoalProvider:
         """The :class:`GoalContext` for ``env`` now (renders the goal frame when the spec needs one)."""
         ego_position, ego_yaw = env.ego_pose()
         goal_position, goal_yaw, goal_sim, heading_sim = route_goal_pose(env, self.goal_arc_length(env))
-        frame = env.camera.render(goal_sim, heading_sim, ()) if self.render_frame else None
+        frame = None
+        if self.render_frame:
+            ego = env.ego
+            frame = env.camera.render(goal_sim, heading_sim, [(goal_sim, heading_sim, ego.LENGTH, ego.WIDTH, "ego")])
         return GoalContext(ego_position=np.asarray(ego_position, dtype=np.float64), ego_yaw=float(ego_yaw),
                            goal_position=goal_position, goal_yaw=goal_yaw, normalizer=self.normalizer,
                            goal_frame=frame)
