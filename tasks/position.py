@@ -1,4 +1,4 @@
-"""Position (GPS) task: the goal is a future pose 0.75-1.25 s ahead, in the ego frame, normalised."""
+"""Position (GPS) task: the goal is a future pose 0.5-1.0 s ahead, in the ego frame, normalised."""
 
 from __future__ import annotations
 
@@ -25,16 +25,17 @@ class PositionTask(TaskSpec):
 
     Normalised like the waypoints (divided by ``metric_waypoint_spacing * waypoint_spacing``); no negatives.
     Evaluation puts the goal ``lead_s`` ahead on the route, by default the window's centre. The window,
-    0.75-1.25 s, and so the 1.0 s lead, were chosen on the val town (results/README.md, session 15): a policy
-    that steers at a goal 1.5 s ahead (the earlier 1.25-1.75 s window) cuts each turn by ~0.5 m, about the
-    sagitta of the chord to it; val in-lane 0.65 / 0.56 (1 / 4 target trajectories) became 0.92 / 0.87.
+    0.5-1.0 s, and so the 0.75 s lead, were chosen on the val town (results/README.md, sessions 15-16): a
+    policy steers at its goal point and cuts each turn by about the sagitta of the chord to it. Val in-lane at
+    1 / 4 target trajectories (gps_frozen_encoder, seed 0): 0.65 / 0.56 with the 1.25-1.75 s window of sessions
+    2-14, 0.92 / 0.87 with session 15's 0.75-1.25 s, 0.93 / 0.97 with 0.5-1.0 s (0.25-0.75 s: 0.86 / 0.97).
     """
 
     name = "position"
     default_adapter = "gps"
     uses_negatives = False
 
-    def __init__(self, min_horizon_s: float = 0.75, max_horizon_s: float = 1.25,
+    def __init__(self, min_horizon_s: float = 0.5, max_horizon_s: float = 1.0,
                  lead_s: float | None = None) -> None:
         if not 0 < min_horizon_s <= max_horizon_s:
             raise ValueError(f"need 0 < min_horizon_s <= max_horizon_s, got {min_horizon_s}, {max_horizon_s}")

@@ -62,7 +62,7 @@ def test_route_pace_goal_is_nearer_where_the_road_turns(env):
 
 
 def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
-    """eval.goal_horizon_s=null: a position goal leads by its training window's centre (1.0 s by default) or
+    """eval.goal_horizon_s=null: a position goal leads by its training window's centre (0.75 s by default) or
     its lead_s, another goal by 1.5 s; a number given to evaluation wins."""
     cruise, s = env.config.cruise_speed, 10.0
     env.progress = s
@@ -70,7 +70,7 @@ def test_the_goal_lead_is_the_tasks_own_unless_eval_sets_one(env):
     def ahead(spec, horizon_s=None):
         return GoalProvider(spec, 2.0, cruise, horizon_s, pace="cruise").goal_arc_length(env) - s
 
-    assert ahead(get_task("position")()) == pytest.approx(1.0 * cruise)
+    assert ahead(get_task("position")()) == pytest.approx(0.75 * cruise)
     assert ahead(get_task("position")(min_horizon_s=1.25, max_horizon_s=1.75)) == pytest.approx(1.5 * cruise)
     assert ahead(get_task("position")(lead_s=0.8)) == pytest.approx(0.8 * cruise)
     assert ahead(get_task("image")()) == pytest.approx(1.5 * cruise)

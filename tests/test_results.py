@@ -235,13 +235,13 @@ def test_rows_name_the_goal_window_their_models_trained_on(sweep: Path, tmp_path
 
     rows = collect_rows([sweep])
     gps = [r for r in rows if r["goal"] == "position"]
-    assert gps and {r["goal_window_s"] for r in gps} == {"0.75-1.25"}  # the position task's default
+    assert gps and {r["goal_window_s"] for r in gps} == {"0.5-1"}  # the position task's default
     # the window travels with the model: its training summary and its evaluation both record it
     job = Path(gps[0]["model"]).parent
     trained = json.loads((job / "train_summary.json").read_text())
-    assert trained["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.25, "lead_s": 1.0}
+    assert trained["goal_options"] == {"min_horizon_s": 0.5, "max_horizon_s": 1.0, "lead_s": 0.75}
     evaluation = json.loads((job / "summary.json").read_text())["evaluation"]
-    assert evaluation["goal_options"] == trained["goal_options"] and evaluation["goal_lead_s"] == 1.0
+    assert evaluation["goal_options"] == trained["goal_options"] and evaluation["goal_lead_s"] == 0.75
     assert goal_window("position", {"min_horizon_s": 0.5, "max_horizon_s": 1.0}, None) == "0.5-1"
     assert goal_window("position", {}, None) == "1.25-1.75"  # a model that wrote nothing down: the old default
     assert goal_window("routing", None, str(tmp_path / "missing.pt")) == "1.25-1.75"

@@ -31,8 +31,9 @@ def _items(task_name: str, traj: Trajectory):
 
 def test_window_frames_round_half_up():
     task = get_task("position")()
-    assert task.window_frames(4.0) == (3, 5)
-    assert task.window_frames(10.0) == (8, 13)
+    assert task.window_frames(4.0) == (2, 4)
+    assert task.window_frames(10.0) == (5, 10)
+    assert get_task("position")(min_horizon_s=0.75, max_horizon_s=1.25).window_frames(10.0) == (8, 13)
     assert get_task("position")(min_horizon_s=0.1, max_horizon_s=0.1).window_frames(4.0) == (1, 1)
 
 
@@ -50,7 +51,7 @@ def test_gps_goals_in_ego_frame_and_time_window():
         assert item["action_mask"].item() == 1.0
         torch.testing.assert_close(item["goal_pos"], goal)
         offsets.add(offset)
-    assert offsets == {3, 4, 5}  # 0.75-1.25 s at 4 Hz, no negatives
+    assert offsets == {2, 3, 4}  # 0.5-1.0 s at 4 Hz, no negatives
 
 
 def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
@@ -64,7 +65,7 @@ def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
     assert task.window_frames(4.0) == (5, 7) and task.goal_lead_s == 1.5
     dataset = ViNTDataset([_arc(0.0)], task, seed=1)
     assert {round(dataset[i]["goal"][0].item()) for i in range(len(dataset))} == {5, 6, 7}
-    assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (3, 5)
+    assert goal_task(OmegaConf.create({"task": {"goal": "position"}})).window_frames(4.0) == (2, 4)
     assert type(task)(**task.options()).options() == task.options() == {"min_horizon_s": 1.25, "max_horizon_s": 1.75,
                                                                            "lead_s": 1.5}
     routing = get_task("routing")(threshold=0.3)
@@ -77,7 +78,7 @@ def test_goal_options_set_the_training_window_and_a_wrong_one_is_named():
 def test_gps_goal_clipped_to_trajectory_end():
     traj = _arc(0.0, num_frames=20)
     task = get_task("position")()
-    sample = Sample(traj_index=0, curr_time=16, max_goal_dist=3)
+    sample = Sample(traj_index=0, curr_time=17, max_goal_dist=2)
     times = {task.draw_goal(sample_rng(0, 0, i), sample, [traj], build_goals_index([20]), SamplingConfig()).goal_time
              for i in range(50)}
     assert times == {19}

@@ -103,7 +103,7 @@ def test_adapter_only_training_on_frozen_backbone(workspace: Path, tiny_backbone
     base, tuned = load_model(tiny_backbone), load_model(run_dir / "model.pt")
     # the goal task's options travel with the model, so evaluation gives the goal with the lead it was set to
     # (resolved: the window's other end at its default, so a later change of default does not change this model)
-    assert load_checkpoint(run_dir / "model.pt")["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.25,
+    assert load_checkpoint(run_dir / "model.pt")["goal_options"] == {"min_horizon_s": 0.75, "max_horizon_s": 1.0,
                                                                     "lead_s": 0.8}
     settings = EvalConfig(episodes=1, max_steps=2, pictures=False, traffic=False)
     assert evaluate("val", run_dir / "model.pt", settings)["goal_lead_s"] == pytest.approx(0.8)

@@ -172,7 +172,7 @@ class TaskConfig:
     kind: TaskKind = TaskKind.train
     goal: str = "position"  # task-spec registry name: image | position | routing | your own
     # keyword arguments of that task spec, added with +, e.g. the position goal's training window:
-    # +task.goal_options.min_horizon_s=0.75 +task.goal_options.max_horizon_s=1.25
+    # +task.goal_options.min_horizon_s=0.25 +task.goal_options.max_horizon_s=0.75
     goal_options: Dict[str, Any] = field(default_factory=dict)
     init: Init = Init.pretrained
     freeze: List[str] = field(default_factory=list)

@@ -41,7 +41,7 @@ class EvalConfig(ControllerConfig):
     traffic: bool = True
     stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
     # goal = the route point this many seconds ahead, at eval.goal_pace; null = the goal task's own lead
-    # (TaskSpec.goal_lead_s: a position goal's is its training window's centre, 1.0 s; the others' 1.5 s)
+    # (TaskSpec.goal_lead_s: a position goal's is its training window's centre, 0.75 s; the others' 1.5 s)
     goal_horizon_s: Optional[float] = None
     goal_pace: GoalPace = GoalPace.route
     oracle_horizon: int = 5  # waypoints given by policy=oracle / straight (a model: its len_traj_pred)
