@@ -89,6 +89,25 @@ def test_goal_provider_position_routing_image():
     assert frame.shape == (64, 85, 3) and frame.dtype == np.uint8 and frame.std() > 5
 
 
+def test_an_image_goal_is_the_frame_the_car_would_see_there_without_traffic():
+    """The goal frame shows the static map and the ego car (every recorded training goal shows the camera's own
+    car), and no traffic: at the ego's own pose, with no other objects in view, it is the observation itself."""
+    from vint_adapt.evaluation.goals import GoalProvider
+    from vint_adapt.evaluation.runner import episode_route, make_env
+    from vint_adapt.registry import get_task
+
+    env = make_env("val", EvalConfig(traffic=False, **SHORT))
+    obs, _ = env.reset(seed=3, options={"route": episode_route(env.town, 3, 70.0)})
+    provider = GoalProvider(get_task("image")(), 2.0, env.config.cruise_speed, horizon_s=0.0, pace="cruise")
+    position, heading = env.route.pose_at(env.progress)
+    assert np.hypot(*(np.asarray(position) - env.ego.position)) < 0.05  # the car starts on the route's centre
+    provider(env)
+    frame = provider.last_context.goal_frame
+    ego = np.all(obs == np.array(env.town.config.ego_color, np.uint8), axis=-1)
+    assert ego.sum() > 4 and np.all(frame[ego] == obs[ego])  # the ego is drawn where the camera always sees it
+    assert np.abs(frame.astype(int) - obs.astype(int)).mean() < 2.0
+
+
 # --------------------------------------------------------------------------------------------- sanity policies
 @pytest.mark.parametrize("town", ["target", "test"])
 def test_oracle_scores_high_and_straight_low(town):
