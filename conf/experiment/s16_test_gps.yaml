@@ -1,0 +1,23 @@
+# @package _global_
+# Session 16 (issues 16, 18): the GPS recipe chosen on val (task=gps_frozen_encoder on the shipped backbone)
+# with this session's position goals, the position task's defaults since session 16 (chosen on val): drawn
+# 0.5-1.0 s ahead in training and given 0.75 s ahead in evaluation. 1 and 4 target trajectories (data.hours
+# 0.01 / 0.06 of the study's 0.35 h pool), seeds 0-2, each evaluated once in the held-out test town with 50
+# episodes (outputs/s16/test_gps/<task>_h<hours>_s<seed>). Scratch with the same goals: add task=scratch.
+#   python -m vint_adapt -m +experiment=s16_test_gps
+defaults:
+  - /study/s8_adapt
+  - override /task: gps_frozen_encoder
+task:
+  goal: position  # for task=scratch too, whose recipe defaults to image goals
+eval:
+  env: test
+  episodes: 50
+hydra:
+  sweep:
+    dir: outputs/s16/test_gps
+    subdir: ${task.name}_h${data.hours}_s${seed}
+  sweeper:
+    params:
+      data.hours: 0.01,0.06
+      seed: 0,1,2
