@@ -97,6 +97,15 @@ mkdir -p results
 "$PY" -m vint_adapt -m +experiment=s12_test_gps task=scratch data.hours=0.01 seed=0,1 hydra.sweep.dir=outputs/s15/test
 for s in 0 1; do
   "$PY" -m vint_adapt task=evaluate env=test eval.episodes=50 checkpoint=outputs/s15/test/scratch_h0.01_s$s/model.pt \
-    hydra.run.dir=outputs/s15/test_lead1.0/scratch_h0.01_s$s
+    eval.goal_horizon_s=1.0 hydra.run.dir=outputs/s15/test_lead1.0/scratch_h0.01_s$s
 done
 "$PY" -m vint_adapt.results outputs/s15/test_gps outputs/s15/test outputs/s15/test_lead1.0 --out results/table_session15.csv
+
+# session 16 (issues 16, 18): GPS goals 0.5-1.0 s ahead, given 0.75 s ahead; scratch with left-right mirroring
+# (both chosen on val: outputs/s16/val, commands in results/README.md), each final model once in the test town
+"$PY" -m vint_adapt -m +experiment=s16_test_gps
+for s in 0 1 2; do
+  "$PY" -m vint_adapt +experiment=s16_test_gps task=scratch data.mirror=0.5 data.hours=0.06 seed=$s \
+    hydra.run.dir=outputs/s16/test_gps/scratch_mirror_h0.06_s$s
+done
+"$PY" -m vint_adapt.results outputs/s16/test_gps --out results/table_session16.csv
