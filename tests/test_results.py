@@ -304,6 +304,7 @@ def test_recipes_of_one_family_are_kept_apart_only_where_a_family_has_several() 
     assert curves["ViNT (frozen backbone) [lr 3e-3]"] == [(0.01, 0.9, 0.0, 1), (0.02, 0.8, 0.0, 1)]
     assert recipe_tag(rows[-1]) == "lr 1e-4, adapter lr 1e-3"
     assert recipe_tag({"lr": 2.5e-4, "colour_jitter": 0.5}) == "lr 2.5e-4, jitter 0.5"
+    assert recipe_tag({"lr": 5e-4, "mirror": 0.5}) == "lr 5e-4, mirror 0.5"
     assert recipe_tag({"lr": None}) is None
 
 

@@ -47,9 +47,9 @@ PLOT_NAME = "success_vs_data.png"
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "train_env", "data_hours", "data_fraction",
-    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
-    "goal_window_s", "episodes",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "train_env", "data_hours",
+    "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
+    "goal_lead_s", "goal_window_s", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
@@ -70,7 +70,7 @@ SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
-    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "data_hours", "data_fraction", "pool_hours",
+    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
     "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
@@ -203,6 +203,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
             "freeze": "+".join(setting("task.freeze") or []), "lora": bool(setting("lora.enabled")),
             "lr": setting("optim.lr"), "adapter_lr": setting("optim.adapter_lr"),
             "adapter_only_steps": setting("optim.adapter_only_steps"), "colour_jitter": setting("data.colour_jitter"),
+            "mirror": setting("data.mirror") or 0.0,  # 0 for runs made before the option existed
             "train_env": "+".join(map(str, towns)) if towns else setting("env.name"),
             "data_hours": setting("data.hours"), "data_fraction": setting("data.fraction"),
             "pool_hours": setting("data.pool_hours"), "train_hours": trained.get("train.train_hours"),
@@ -287,6 +288,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
         "adapter_only_steps": adapter_only_steps,
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
+        "mirror": 0.0,  # runs without a record were made before data.mirror existed
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)
     if kind == "train":  # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
@@ -294,7 +296,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
             _get(cfg, "backbone.checkpoint") if init == "pretrained" else None)
     row: dict[str, Any] = {
         "job_dir": str(job), "model": model, "method": method, "family": family, "kind": kind, "task": task,
-        "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model), "adapter": adapter, "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
+        "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model), "adapter": adapter,
+        "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
         "eval_town": evaluation.get("town"), "episodes": evaluation.get("episodes"),
@@ -492,6 +495,8 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
         parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
     if row.get("colour_jitter"):
         parts.append(f"jitter {_short_number(row['colour_jitter'])}")
+    if row.get("mirror"):
+        parts.append(f"mirror {_short_number(row['mirror'])}")
     return ", ".join(parts)
 
 
