@@ -44,6 +44,14 @@ def needs_goal_frame(spec: TaskSpec) -> bool:
     return isinstance(spec, ImageTask)
 
 
+def render_goal_frame(env: Any, position_sim: np.ndarray, heading_sim: float) -> np.ndarray:
+    """The frame the env's camera would take with the ego at ``position_sim`` / ``heading_sim`` (highway-env
+    frame) and no other vehicle or parked car anywhere: an image goal (module docstring)."""
+    ego = env.ego
+    pose = (np.asarray(position_sim), float(heading_sim))
+    return env.camera.render(*pose, [(*pose, ego.LENGTH, ego.WIDTH, "ego")])
+
+
 def route_goal_pose(env: Any, s: float) -> tuple[np.ndarray, float, np.ndarray, float]:
     """Goal pose at route arc length ``s`` (clamped to the route): (world xy, world yaw, sim xy, sim heading)."""
     route = env.route
@@ -88,10 +96,7 @@ class GoalProvider:
         """The :class:`GoalContext` for ``env`` now (renders the goal frame when the spec needs one)."""
         ego_position, ego_yaw = env.ego_pose()
         goal_position, goal_yaw, goal_sim, heading_sim = route_goal_pose(env, self.goal_arc_length(env))
-        frame = None
-        if self.render_frame:
-            ego = env.ego
-            frame = env.camera.render(goal_sim, heading_sim, [(goal_sim, heading_sim, ego.LENGTH, ego.WIDTH, "ego")])
+        frame = render_goal_frame(env, goal_sim, heading_sim) if self.render_frame else None
         return GoalContext(ego_position=np.asarray(ego_position, dtype=np.float64), ego_yaw=float(ego_yaw),
                            goal_position=goal_position, goal_yaw=goal_yaw, normalizer=self.normalizer,
                            goal_frame=frame)

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from vint_adapt.config import GraphDistance, NavigationMode
+from vint_adapt.evaluation.goals import render_goal_frame
 from vint_adapt.evaluation.runner import ModelPolicy
 from vint_adapt.navigation.localize import Localizer, next_subgoal, plan
 from vint_adapt.navigation.topomap import TopoMap
@@ -98,7 +99,7 @@ class NavigationPolicy(ModelPolicy):
         from vint_adapt.geometry import sim_to_world
 
         end_world, end_yaw = sim_to_world(np.asarray(end_sim), float(heading_sim))
-        self.goal_image = env.camera.render(np.asarray(end_sim), float(heading_sim), ())
+        self.goal_image = render_goal_frame(env, end_sim, heading_sim)
         position, _ = env.ego_pose()
         if self.mode == "direct":  # no map: nothing to localise or plan
             self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]]})
@@ -234,7 +235,7 @@ def route_chain(env: Any, node_every: int, metres_per_frame: float) -> TopoMap:
     images, poses = [], []
     for s in arcs:
         sim_xy, heading = env.route.pose_at(float(s))
-        images.append(env.camera.render(np.asarray(sim_xy), float(heading), ()))
+        images.append(render_goal_frame(env, sim_xy, heading))  # as recorded by a drive along the lane centre
         world_xy, yaw = sim_to_world(np.asarray(sim_xy), float(heading))
         poses.append([*np.asarray(world_xy)[:2], float(yaw)])
     count = len(arcs)
