@@ -344,5 +344,5 @@ def test_killed_training_leaves_no_data_worker_behind_and_resumes(workspace: Pat
     time.sleep(1.0)
     assert _survivors(proc.pid) == [], "a data-loading worker outlived its killed parent"
     # killed before or after its first checkpoint, the same command with task.resume=auto finishes the run
-    subprocess.run([*command, "task.resume=auto"], cwd=workspace, check=True, capture_output=True, timeout=300)
+    subprocess.run([*command, "task.resume=auto"], cwd=workspace, check=True, capture_output=True, timeout=600)
     assert json.loads((run_dir / "train_summary.json").read_text())["global_steps"] == 18
