@@ -23,7 +23,7 @@ if ! "$PY" -c "import torch" >/dev/null 2>&1; then
     "$PY" -m pip install -q "torch==2.13.0"
 fi
 STAMP=".venv-installed.stamp"
-if [[ ! -f "$STAMP" || pyproject.toml -nt "$STAMP" ]] || ! "$PY" -c "import vint_adapt, pytest, nbclient" >/dev/null 2>&1; then
+if [[ ! -f "$STAMP" || pyproject.toml -nt "$STAMP" ]] || ! "$PY" -c "import vint_adapt, pytest, xdist, nbclient" >/dev/null 2>&1; then
     echo "[vint_adapt] installing vint_adapt (editable) and its dependencies"
     "$PY" -m pip install -q -e ".[dev]"
     touch "$STAMP"

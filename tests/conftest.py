@@ -11,6 +11,11 @@ from pathlib import Path
 import pytest
 import torch
 
+# Under pytest-xdist each worker (and the CLI runs it starts) computes on one thread: the tiny models here are
+# overhead-bound, and two workers with two OpenMP threads each would spin against each other on a 2-core box.
+if "PYTEST_XDIST_WORKER" in os.environ:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
 os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 os.environ.setdefault("WANDB_MODE", "offline")
 

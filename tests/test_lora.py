@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 import logging
 import math
@@ -334,6 +335,9 @@ def test_conv_lora(tmp_path, inputs, base_outputs) -> None:
         probes[name] = torch.randn(2, wrapper.get_base_layer().in_channels, 9, 11, generator=gen)
         with torch.no_grad():
             before[name] = wrapper(probes[name])
+    inputs64 = tuple(x.double() for x in inputs)
+    model64 = copy.deepcopy(model).double()
+    adapted64 = run(model64, inputs64)
     merged = merge_lora(model)
     assert list(merged.state_dict()) == list(base_sd)
     assert type(merged.obs_encoder._conv_stem) is Conv2dStaticSamePadding
@@ -344,10 +348,10 @@ def test_conv_lora(tmp_path, inputs, base_outputs) -> None:
         with torch.no_grad():
             scale = before[name].abs().max().item()  # float32 merge: rounding relative to the output size
             torch.testing.assert_close(conv(probes[name]), before[name], rtol=1e-5, atol=1e-5 * max(1.0, scale))
-    # end to end: the anchor-filled encoders amplify float32 rounding of the merged weights to ~1e-3
-    # relative at the outputs (in float64 the two agree to ~1e-12)
-    for x, y in zip(run(merged, inputs), adapted):
-        torch.testing.assert_close(x, y, rtol=2e-2, atol=2e-2 * y.abs().max().item())
+    # end to end in float64: the anchor-filled encoders amplify float32 rounding of the merged weights to
+    # ~1e-3 relative at the outputs (and, with another thread count's summation order, past any fixed bound)
+    for x, y in zip(run(merge_lora(model64), inputs64), adapted64):
+        torch.testing.assert_close(x, y, rtol=1e-9, atol=1e-9 * y.abs().max().item())
 
 
 def test_conv_lora_on_the_fast_kernels(inputs) -> None:
