@@ -51,10 +51,14 @@ class TaskSpec(ABC):
         """Seconds ahead on the route where closed-loop evaluation puts the goal (``eval.goal_horizon_s=null``)."""
         return DEFAULT_GOAL_LEAD_S
 
+    @property
+    def can_mirror(self) -> bool:
+        """Whether the task mirrors its goals left-right (it has its own :meth:`mirror_goal`): ``data.mirror`` needs it."""
+        return type(self).mirror_goal is not TaskSpec.mirror_goal
+
     def mirror_goal(self, goal: torch.Tensor) -> torch.Tensor:
         """The goal of the left-right mirrored sample (``data.mirror``); a task that cannot mirror says so."""
-        raise ValueError(f"the '{self.name}' goal cannot be mirrored left-right: set data.mirror=0, or give "
-                         f"{type(self).__name__} a mirror_goal method")
+        raise ValueError(cannot_mirror_message(self))
 
     @abstractmethod
     def draw_goal(
@@ -79,3 +83,9 @@ class TaskSpec(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, default_adapter={self.default_adapter!r})"
+
+
+def cannot_mirror_message(task: TaskSpec) -> str:
+    """The error for ``data.mirror`` with a task that cannot mirror its goals, naming the task."""
+    return (f"the '{task.name}' goal cannot be mirrored left-right: set data.mirror=0, or give "
+            f"{type(task).__name__} a mirror_goal method")

@@ -131,6 +131,7 @@ def test_a_goal_that_cannot_be_mirrored_and_a_bad_probability_are_refused_by_nam
             raise AssertionError
 
     traj = _arc(0.0, _frames(20))
+    assert not Opaque().can_mirror and all(get_task(name)().can_mirror for name in ("position", "routing", "image"))
     ViNTDataset([traj], Opaque())  # fine without mirroring
     with pytest.raises(ValueError, match="'opaque' goal cannot be mirrored.*data.mirror=0"):
         ViNTDataset([traj], Opaque(), mirror=0.5)

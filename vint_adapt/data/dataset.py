@@ -64,10 +64,10 @@ class ViNTDataset(Dataset):
         # data.mirror: items mirrored left-right with this probability (data/augment.py: mirror_item); their
         # frames' rows in the per-frame table are ``mirror_offset`` further on
         self.mirror = check_strength(mirror, "data.mirror")
-        from vint_adapt.tasks.base import TaskSpec
+        if self.mirror and not task.can_mirror:
+            from vint_adapt.tasks.base import cannot_mirror_message
 
-        if self.mirror and getattr(type(task), "mirror_goal", TaskSpec.mirror_goal) is TaskSpec.mirror_goal:
-            TaskSpec.mirror_goal(task, None)  # raises, naming the task that cannot mirror its goals
+            raise ValueError(cannot_mirror_message(task))
         if self.mirror and frame_offsets is not None and mirror_offset is None:
             raise ValueError("data.mirror with a per-frame table needs mirror_offset, the mirrored frames' first row")
         self.mirror_offset = mirror_offset
