@@ -245,7 +245,11 @@ def test_rows_name_the_goal_window_their_models_trained_on(sweep: Path, tmp_path
     assert goal_window("position", {"min_horizon_s": 0.5, "max_horizon_s": 1.0}, None) == "0.5-1"
     assert goal_window("position", {}, None) == "1.25-1.75"  # a model that wrote nothing down: the old default
     assert goal_window("routing", None, str(tmp_path / "missing.pt")) == "1.25-1.75"
-    assert goal_window("image", None, None) is None
+    # image goals: the goals whose samples trained the actions, the official mask's 1..9 steps of 0.25 s
+    assert {r["goal_window_s"] for r in rows if r["goal"] == "image"} == {"0.25-2.25"}
+    assert goal_window("image", None, None) == "0.25-2.25"
+    assert goal_window("image", None, None, {"max_action_distance": 5, "waypoint_spacing": 2}.get) == "0.5-2"
+    assert goal_window(None, None, None) is None
 
 
 def test_goal_windows_of_one_family_are_kept_apart() -> None:

@@ -221,7 +221,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
     evaluated = record.get("eval.town") is not None
     training["goal_window_s"] = goal_window(
         training.get("goal"), _options(record, "eval.goal_options.") or _options(trained, "train.goal_options.")
-        or _options(trained, "config.task.goal_options."), model)
+        or _options(trained, "config.task.goal_options."), model, lambda key: trained.get(f"config.data.{key}"))
     # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
     row = {"job_dir": str(job), "model": model, "method": method, "family": family,
            "kind": "train" if trained else kind, **training,
@@ -296,7 +296,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
             _get(cfg, "backbone.checkpoint") if init == "pretrained" else None)
     row: dict[str, Any] = {
         "job_dir": str(job), "model": model, "method": method, "family": family, "kind": kind, "task": task,
-        "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model), "adapter": adapter,
+        "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model,
+                                                     lambda key: _get(cfg, f"data.{key}")), "adapter": adapter,
         "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
@@ -332,13 +333,33 @@ def _options(record: dict[str, Any], prefix: str) -> dict[str, Any]:
     return {key[len(prefix):]: value for key, value in record.items() if key.startswith(prefix)}
 
 
-def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | None) -> str | None:
-    """``"0.5-1"``: the window [s] a row's position or routing goals were drawn from in training.
+def image_action_window(data: Callable[[str], Any]) -> str:
+    """``"0.25-2.25"``: the goals [s ahead] whose image-goal samples trained the actions (the official mask,
+    ``min_action_distance < distance < max_action_distance`` waypoint steps), from a run's ``data.*`` settings
+    (``data(key)``; a missing one takes its :class:`~vint_adapt.data.sampling.GoalSampling` default)."""
+    from vint_adapt.data.sampling import GoalSampling
+    from vint_adapt.sim.collect import FPS
 
-    From ``options`` (the goal task's options as a run recorded them) when they hold the window, else from the
-    model file (which has saved them since session 15), else :data:`LEGACY_GOAL_WINDOW`; None for goals that
-    have no window (images).
+    def value(key: str) -> int:
+        given = data(key)
+        return int(getattr(GoalSampling, key) if given is None else given)
+
+    seconds = value("waypoint_spacing") / FPS
+    lowest, highest = value("min_action_distance") + 1, value("max_action_distance") - 1
+    return f"{lowest * seconds:g}-{highest * seconds:g}"
+
+
+def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | None,
+                data: Callable[[str], Any] | None = None) -> str | None:
+    """``"0.5-1"``: the window [s] a row's goals were drawn from in training.
+
+    Positions and routing: from ``options`` (the goal task's options as a run recorded them) when they hold the
+    window, else from the model file (which has saved them since session 15), else :data:`LEGACY_GOAL_WINDOW`.
+    Images: the goals that trained the actions (:func:`image_action_window` of ``data``, the run's ``data.*``
+    settings). None without a goal.
     """
+    if goal == "image":
+        return image_action_window(data or (lambda key: None))
     window_keys = {"min_horizon_s", "max_horizon_s"}
     options, defaults = dict(options or {}), LEGACY_GOAL_WINDOW
     if not window_keys <= options.keys() and model and Path(model).is_file():
