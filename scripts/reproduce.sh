@@ -109,3 +109,12 @@ for s in 0 1 2; do
     hydra.run.dir=outputs/s16/test_gps/scratch_mirror_h0.06_s$s
 done
 "$PY" -m vint_adapt.results outputs/s16/test_gps --out results/table_session16.csv
+
+# session 17 (issues 16, 18): the routing recipe and the image recipe chosen on val (outputs/s17/val, commands in
+# results/README.md), 4 target trajectories, each final model once in the test town
+"$PY" -m vint_adapt -m +experiment=s17_test_routing_image
+for s in 0 1 2; do
+  "$PY" -m vint_adapt +experiment=s17_test_routing_image task=image_finetune data.hours=0.06 data.max_dist_cat=8 \
+    data.max_action_distance=5 eval.goal_horizon_s=0.75 seed=$s hydra.run.dir=outputs/s17/test/image_finetune_act1-4_h0.06_s$s
+done
+"$PY" -m vint_adapt.results outputs/s17/test --out results/table_session17.csv

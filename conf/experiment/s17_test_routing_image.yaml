@@ -13,7 +13,7 @@
 #   lane keeping, the metric of issue 16: run with task=image_finetune data.max_dist_cat=8
 #   data.max_action_distance=5 eval.goal_horizon_s=0.75 (single runs, hydra.run.dir=outputs/s17/test/
 #   image_finetune_act1-4_h0.06_s<seed>).
-#   python -m vint_adapt -m +experiment=s17_test_routing_image
+#   python -m vint_adapt -m +experiment=s17_test_routing_image   (the routing rows)
 defaults:
   - /study/s8_adapt
   - override /task: command_frozen_encoder
@@ -26,6 +26,5 @@ hydra:
     subdir: ${task.name}_h${data.hours}_s${seed}
   sweeper:
     params:
-      task: command_frozen_encoder,image_finetune
       data.hours: 0.06
       seed: 0,1,2
