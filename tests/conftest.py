@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 import torch
 
-# Under pytest-xdist each worker (and the CLI runs it starts) computes on one thread: the tiny models here are
-# overhead-bound, and two workers with two OpenMP threads each would spin against each other on a 2-core box.
+# Under pytest-xdist (`-n 2`) each worker and the CLI runs it starts compute on one thread: two workers with two
+# OpenMP threads each would spin against each other on a 2-core box.
 if "PYTEST_XDIST_WORKER" in os.environ:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
