@@ -221,7 +221,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
     evaluated = record.get("eval.town") is not None
     training["goal_window_s"] = goal_window(
         training.get("goal"), _options(record, "eval.goal_options.") or _options(trained, "train.goal_options.")
-        or _options(trained, "config.task.goal_options."), model, lambda key: trained.get(f"config.data.{key}"))
+        or _options(trained, "config.task.goal_options."), model, lambda key: setting(f"data.{key}"))
     # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
     row = {"job_dir": str(job), "model": model, "method": method, "family": family,
            "kind": "train" if trained else kind, **training,
