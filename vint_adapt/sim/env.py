@@ -227,6 +227,13 @@ class TownEnv(gym.Env):
         position, yaw = sim_to_world(self.ego.position, self.ego.heading)
         return position, float(yaw)
 
+    def place_ego(self, position_sim: np.ndarray, heading_sim: float) -> None:
+        """Put the ego at a pose (highway-env frame), keeping its speed, and track it on the route (probes)."""
+        self.ego.position = np.asarray(position_sim, dtype=np.float64).copy()
+        self.ego.heading = float(heading_sim)
+        self._track()
+        self._obs = self._render()
+
     @property
     def collided(self) -> bool:
         """Whether the ego has hit a vehicle or an obstacle."""
