@@ -310,6 +310,24 @@ def test_recipes_of_one_family_are_kept_apart_only_where_a_family_has_several() 
     assert recipe_tag({"lr": 2.5e-4, "colour_jitter": 0.5}) == "lr 2.5e-4, jitter 0.5"
     assert recipe_tag({"lr": 5e-4, "mirror": 0.5}) == "lr 5e-4, mirror 0.5"
     assert recipe_tag({"lr": None}) is None
+    assert recipe_tag({"lr": 5e-4, "command_rule": "heading"}) == "lr 5e-4, commands by heading"
+    assert recipe_tag({"lr": 5e-4, "command_rule": "lateral"}) == "lr 5e-4"  # the paper's rule goes unsaid
+
+
+def test_routing_rows_name_their_command_rule(tmp_path: Path) -> None:
+    from vint_adapt.results import command_rule
+    from vint_adapt.training.build import save_model
+
+    assert command_rule("routing", {"rule": "heading", "threshold": 0.05}, None) == "heading"
+    assert command_rule("routing", {"min_horizon_s": 1.25}, None) == "lateral"  # recorded before the rule existed
+    assert command_rule("routing", None, str(tmp_path / "missing.pt")) == "lateral"
+    assert command_rule("position", {"rule": "heading"}, None) is None
+    from vint_adapt.model.vint import ViNT
+
+    model = ViNT(context_size=1, len_traj_pred=2, mha_num_attention_heads=2, mha_num_attention_layers=1)
+    path = save_model(tmp_path / "model.pt", model, {"name": "image", "kwargs": {}}, goal="routing",
+                      goal_options={"rule": "heading"})
+    assert command_rule("routing", None, str(path)) == "heading"  # nothing recorded: the model file says
 
 
 def test_rows_of_different_backbones_are_never_averaged_together() -> None:

@@ -10,7 +10,7 @@ from vint_adapt.data.sampling import Sample, SamplingConfig, build_goals_index, 
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.registry import available_adapters, get_adapter, get_task
 from vint_adapt.tasks import GoalContext
-from vint_adapt.tasks.routing import COMMAND_NAMES, LEFT, RIGHT, STRAIGHT, command_from_lateral
+from vint_adapt.tasks.routing import COMMAND_NAMES, LEFT, RIGHT, STRAIGHT, command_from_heading, command_from_lateral
 
 FPS, STEP = 4.0, 0.25  # 4 Hz, 0.25 m per frame = metric_waypoint_spacing
 
@@ -106,6 +106,48 @@ def test_command_thresholds():
     assert [command_from_lateral(y) for y in (0.06, -0.06, 0.04, -0.04, 0.05, -0.05)] == [
         LEFT, RIGHT, STRAIGHT, STRAIGHT, STRAIGHT, STRAIGHT
     ]
+
+
+def _sidestep(drift_per_frame: float, num_frames: int = 40, heading: float = 0.8) -> Trajectory:
+    """A drive that keeps its heading while drifting sideways (+ = left) each frame: a lane change or the
+    recovery towards a lane centre, with no turn of the road."""
+    forward = np.array([np.cos(heading), np.sin(heading)])
+    left = np.array([-np.sin(heading), np.cos(heading)])
+    t = np.arange(num_frames)[:, None]
+    position = STEP * t * forward + drift_per_frame * t * left
+    frames = np.zeros((num_frames, 4, 5, 3), dtype=np.uint8)
+    return Trajectory("sidestep", frames, position, np.full(num_frames, heading), metric_waypoint_spacing=STEP,
+                      fps=FPS)
+
+
+def test_heading_commands_say_where_the_road_goes_not_where_the_car_sits():
+    assert [command_from_heading(a) for a in (0.31, -0.31, 0.29, -0.29, 2 * np.pi + 0.4)] == [
+        LEFT, RIGHT, STRAIGHT, STRAIGHT, LEFT]
+    heading_rule = get_task("routing")(rule="heading")
+    for traj, lateral_rule_says, heading_rule_says in ((_sidestep(0.05), LEFT, STRAIGHT),
+                                                       (_sidestep(-0.05), RIGHT, STRAIGHT),
+                                                       (_arc(0.1), LEFT, LEFT), (_arc(-0.1), RIGHT, RIGHT)):
+        _, paper = _items("routing", traj)
+        by_heading = [ViNTDataset([traj], heading_rule, seed=1)[i]["goal"].item() for i in range(len(paper))]
+        assert {item["goal"].item() for item in paper} == {lateral_rule_says}
+        assert set(by_heading) == {heading_rule_says}
+    assert type(heading_rule)(**heading_rule.options()).rule == "heading"
+    with pytest.raises(ValueError, match="routing rule must be one of"):
+        get_task("routing")(rule="nearest")
+
+
+def test_heading_rule_eval_goal_matches_training_goal():
+    traj = _arc(0.1)
+    task = get_task("routing")(rule="heading")
+    dataset = ViNTDataset([traj], task, seed=3)
+    for index in range(0, len(dataset), 3):
+        sample = dataset.samples[index]
+        draw = task.draw_goal(sample_rng(3, 0, index), sample, [traj], dataset.goals_index, dataset.config)
+        assert draw.curr_time == sample.curr_time
+        ctx = GoalContext(ego_position=traj.position[sample.curr_time], ego_yaw=float(traj.yaw[sample.curr_time]),
+                          goal_position=traj.position[draw.goal_time], goal_yaw=float(traj.yaw[draw.goal_time]),
+                          normalizer=STEP)
+        assert task.eval_goal(ctx).item() == dataset[index]["goal"].item() == LEFT
 
 
 def test_eval_goal_matches_training_goal():

@@ -49,7 +49,7 @@ COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "train_env", "data_hours",
     "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
-    "goal_lead_s", "goal_window_s", "episodes",
+    "goal_lead_s", "goal_window_s", "command_rule", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
@@ -219,9 +219,11 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
         model = record.get("eval.checkpoint")
         training = {"task": record.get("eval.task"), "goal": record.get("eval.goal"), "freeze": "", "lora": False}
     evaluated = record.get("eval.town") is not None
-    training["goal_window_s"] = goal_window(
-        training.get("goal"), _options(record, "eval.goal_options.") or _options(trained, "train.goal_options.")
-        or _options(trained, "config.task.goal_options."), model, lambda key: setting(f"data.{key}"))
+    goal_options = (_options(record, "eval.goal_options.") or _options(trained, "train.goal_options.")
+                    or _options(trained, "config.task.goal_options."))
+    training["goal_window_s"] = goal_window(training.get("goal"), goal_options, model,
+                                            lambda key: setting(f"data.{key}"))
+    training["command_rule"] = command_rule(training.get("goal"), goal_options, model)
     # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
     row = {"job_dir": str(job), "model": model, "method": method, "family": family,
            "kind": "train" if trained else kind, **training,
@@ -297,7 +299,8 @@ def job_row(job: Path) -> dict[str, Any] | None:
     row: dict[str, Any] = {
         "job_dir": str(job), "model": model, "method": method, "family": family, "kind": kind, "task": task,
         "goal": goal, "goal_window_s": goal_window(goal, _get(cfg, "task.goal_options"), model,
-                                                     lambda key: _get(cfg, f"data.{key}")), "adapter": adapter,
+                                                     lambda key: _get(cfg, f"data.{key}")),
+        "command_rule": command_rule(goal, _get(cfg, "task.goal_options"), model), "adapter": adapter,
         "init": init, "freeze": "+".join(freeze), "lora": lora, **data,
         "train_hours": summary.get("train_hours"), "train_trajectories": summary.get("train_trajectories"),
         "seed": summary.get("seed", _get(cfg, "seed")),
@@ -376,6 +379,23 @@ def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | N
         return f"{float(options['min_horizon_s']):g}-{float(options['max_horizon_s']):g}"
     default = defaults.get(goal or "")
     return f"{default[0]:g}-{default[1]:g}" if default else None
+
+
+def command_rule(goal: str | None, options: dict[str, Any] | None, model: str | None) -> str | None:
+    """How a routing row's commands were labelled (``tasks.routing``: ``lateral``, the paper's, or
+    ``heading``); None for other goals. From the recorded goal options, else the model file's (read only when
+    nothing was recorded); runs made before the rule existed are ``lateral``."""
+    if goal != "routing":
+        return None
+    options = dict(options or {})
+    if not options and model and Path(model).is_file():
+        from vint_adapt.checkpoint import CheckpointError, load_checkpoint
+
+        try:
+            options = dict(load_checkpoint(model).get("goal_options") or {})
+        except CheckpointError:
+            pass
+    return str(options.get("rule") or "lateral")
 
 
 def _model_of(job: Path, summary: dict[str, Any], evaluation: dict[str, Any]) -> str | None:
@@ -512,6 +532,8 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
     parts = [f"lr {_short_number(row['lr'])}"]
     if row.get("goal_window_s"):
         parts.append(f"trained on goals {row['goal_window_s']} s ahead")
+    if row.get("command_rule") not in (None, "lateral"):
+        parts.append(f"commands by {row['command_rule']}")
     if row.get("adapter_lr") is not None and row["adapter_lr"] != row["lr"]:
         parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
     if row.get("colour_jitter"):
