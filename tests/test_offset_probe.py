@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from vint_adapt.evaluation.goals import GoalProvider
-from vint_adapt.evaluation.offset_probe import (OFFSETS, OffsetScene, autopilot_reference, fit_lines, main,
+from vint_adapt.evaluation.offset_probe import (ANGLES, OFFSETS, OffsetScene, autopilot_reference, fit_lines, main,
                                                 parse_model, probe_points, probe_policy)
 from vint_adapt.evaluation.runner import make_env
 from vint_adapt.evaluation.settings import EvalConfig
@@ -66,6 +66,16 @@ def test_placed_car_sits_at_the_offset_and_its_frames_show_it(scene: OffsetScene
         shifted = scene.frames(point, offset)
         assert np.array_equal(shifted[-1], scene.env.render())
         assert not np.array_equal(shifted[-1], centre[-1])
+    # turned left of the lane on the centre line: the world yaw grows, and the car came from the right
+    scene.enter(point)
+    lane_yaw = scene.env.ego_pose()[1]
+    scene.place(point, 0.0, 0.1)
+    assert scene.env.ego_pose()[1] - lane_yaw == pytest.approx(0.1, abs=1e-9)
+    assert scene.env.lateral_offset == pytest.approx(0.0, abs=1e-6)
+    oldest, _ = scene.pose(point, 0.0, 0.1, back=10.0)
+    scene.place(point, 0.0)
+    scene.env.place_ego(oldest, scene.env.ego.heading)
+    assert scene.env.lateral_offset == pytest.approx(-10.0 * np.sin(0.1), abs=1e-6)
 
 
 class GoalReader:
@@ -92,7 +102,12 @@ class GoalReader:
 
 
 def test_goal_variants_separate_what_the_goal_and_the_frames_carry(scene: OffsetScene, points: list) -> None:
-    figures = probe_policy(GoalReader(), scene, points[:2], OFFSETS)
+    figures = probe_policy(GoalReader(), scene, points[:2], OFFSETS, ANGLES)
+    turned = figures["heading"]
+    # a goal on the centre line ~6 m ahead seen from a car turned left by a: about 6 sin(a) m to its right
+    assert turned["closed_loop"]["slope"][-1] == pytest.approx(-6.0, rel=0.1)
+    assert turned["vision_only"]["slope"] == pytest.approx([0.0] * 5, abs=1e-9)
+    figures = figures["offset"]
     # the goal is on the centre line ahead: made at the offset pose it says "come back by d"
     assert figures["closed_loop"]["slope"] == pytest.approx([-1.0] * 5, abs=1e-3)
     assert figures["closed_loop"]["intercept"][-1] == pytest.approx(0.0, abs=1e-3)
@@ -102,7 +117,9 @@ def test_goal_variants_separate_what_the_goal_and_the_frames_carry(scene: Offset
 
 
 def test_autopilot_steers_back_as_its_critically_damped_gains_say(scene: OffsetScene, points: list) -> None:
-    figures = autopilot_reference(scene, points[:2], (-1.0, 0.0, 1.0))
+    both = autopilot_reference(scene, points[:2], (-1.0, 0.0, 1.0), (-0.1, 0.0, 0.1))
+    assert np.asarray(both["heading"]["slope"])[-1] < 0  # turned left, it steers back right
+    figures = both["offset"]
     slope = np.asarray(figures["slope"])
     assert (np.diff(slope) < 0).all()  # the correction grows along the horizon
     # double pole at 1 / 4 m: after 10 m at 8 m/s the error is (1 + 2.5) e^-2.5 = 0.29 of the start
@@ -126,6 +143,7 @@ def test_cli_probes_a_model_file_and_writes_json_and_picture(tmp_path) -> None:
     results = json.loads(out.read_text())
     figures = results["models"][f"{path}@0.75"]
     assert figures["goal"] == "position" and figures["goal_lead_s"] == 0.75 and figures["points"] == 2
-    assert len(figures["closed_loop"]["slope"]) == 5 and np.isfinite(figures["vision_only"]["slope"]).all()
-    assert results["autopilot"]["slope"][-1] < -0.5
+    assert len(figures["offset"]["closed_loop"]["slope"]) == 5
+    assert np.isfinite(figures["heading"]["vision_only"]["slope"]).all()
+    assert results["autopilot"]["offset"]["slope"][-1] < -0.5
     assert picture.stat().st_size > 0

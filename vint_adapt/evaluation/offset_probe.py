@@ -1,23 +1,27 @@
-"""Offset probe: does a policy see that it sits off the lane centre, and steer back?
+"""Offset probe: does a policy see that it sits off the lane centre, or turned from it, and steer back?
 
 ``python -m vint_adapt.evaluation.offset_probe MODEL[@LEAD_S] [...] --town test [--points 40] [--out f.json]
 [--picture f.png]``
 
 Closed-loop figures mix perception, control and compounding; this probe isolates the first link. On straight
-route pieces of a town (no traffic), the car is placed at known lateral offsets ``d`` from the route lane's
-centre line (:data:`OFFSETS`, + = left), heading along the lane, and its context frames are rendered as if it
-had driven the last P+1 frames at that offset at cruise speed. Each model then predicts its waypoints with its
-own task's goal, made exactly as in closed-loop evaluation (``eval.goal_horizon_s`` = ``LEAD_S`` when given).
-A policy that reads its offset predicts waypoints back towards the centre: the least-squares slope of a
-waypoint's lateral coordinate (robot frame, metres) against ``d`` is -1 for a waypoint on the centre line
-and 0 for a policy blind to the offset. Per model and waypoint the output gives that ``slope``, the
-``intercept`` (the lateral bias at the centre, m) and ``r2``, in two variants (and, as ``autopilot``, the same
-fit for the data's driver from the same states: what the action labels of off-centre frames teach):
+route pieces of a town (no traffic), the car is placed in known states and its context frames are rendered
+as if it had driven the last P+1 frames straight into them at cruise speed:
 
-* ``closed_loop``: the goal made at the offset pose (what the policy gets in closed loop: a position goal or a
-  routing command then carries the offset too);
-* ``vision_only``: the goal made as if the car were on the centre line, so only the frames carry the offset
-  (an image goal is the same in both: it is rendered at the route pose ahead).
+* ``offset`` sweep: ``d`` m left of the route lane's centre line (:data:`OFFSETS`), heading along the lane;
+* ``heading`` sweep: on the centre line, turned ``a`` rad left of the lane (:data:`ANGLES`).
+
+Each model then predicts its waypoints with its own task's goal, made exactly as in closed-loop evaluation
+(``eval.goal_horizon_s`` = ``LEAD_S`` when given). Per sweep, model and waypoint the output gives the
+least-squares ``slope`` of the waypoint's lateral coordinate (robot frame, metres) against the swept value,
+the ``intercept`` (the lateral bias in the unperturbed state, m) and ``r2``. 0 is a policy blind to the
+perturbation; ``autopilot`` holds the same fit for the data's driver from the same states, i.e. what the
+action labels of such frames teach (-0.72 at the last waypoint for offsets: it steers back along a critically
+damped path). Two goal variants:
+
+* ``closed_loop``: the goal made at the perturbed pose (what the policy gets in closed loop: a position goal
+  or a routing command then carries the perturbation too);
+* ``vision_only``: the goal made as if the car were on the centre line heading along it, so only the frames
+  carry the perturbation (an image goal is the same in both: it is rendered at the route pose ahead).
 
 Every model sees the same points and frames (``--seed``, ``--points``): episode routes of the evaluation's
 seeds, one point every 10 m of straight road, straight from 12 m behind to 12 m ahead (:func:`probe_points`).
@@ -37,6 +41,7 @@ import torch
 from vint_adapt.atomic import write_json
 
 OFFSETS = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # metres, + = left of the lane centre
+ANGLES = (-0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15)  # radians, + = turned left of the lane
 SCHEMA = "vint_adapt.offset_probe/1"
 
 
@@ -83,7 +88,8 @@ def probe_points(town: Any, count: int, seed: int = 1000, route_length: float = 
 
 
 class OffsetScene:
-    """Renders a probe point's context frames at each offset (no traffic) and places the ego there."""
+    """Renders a probe point's context frames for a car off the centre line or angled to it (no traffic), and
+    places the ego there."""
 
     def __init__(self, env: Any, context: int, step_m: float) -> None:
         self.env, self.context, self.step_m = env, int(context), float(step_m)
@@ -92,23 +98,26 @@ class OffsetScene:
         """Reset the env onto the point's route, the ego on the centre line at the point."""
         self.env.reset(seed=0, options={"route": point.lanes, "start_s": point.s})
 
-    def pose(self, s: float, offset: float) -> tuple[np.ndarray, float]:
-        """highway-env position and heading at arc length ``s``, ``offset`` m left of the centre line."""
-        position, heading = self.env.route.pose_at(s)
-        return np.asarray(position) + offset * left_normal_sim(heading), float(heading)
+    def pose(self, point: ProbePoint, offset: float, angle: float = 0.0, back: float = 0.0) -> tuple[np.ndarray, float]:
+        """highway-env pose of a car that is now ``offset`` m left of the centre line at the point, heading
+        ``angle`` rad left of the lane, ``back`` m earlier on its (straight) path."""
+        position, lane_heading = self.env.route.pose_at(point.s)
+        heading = float(lane_heading) - angle  # highway-env's y-down frame turns the other way
+        now = np.asarray(position) + offset * left_normal_sim(lane_heading)
+        return now - back * np.array([np.cos(heading), np.sin(heading)]), heading
 
-    def frames(self, point: ProbePoint, offset: float) -> list[np.ndarray]:
-        """The P+1 context frames, oldest first, of a car that drove at ``offset`` up to the point."""
+    def frames(self, point: ProbePoint, offset: float, angle: float = 0.0) -> list[np.ndarray]:
+        """The P+1 context frames, oldest first, of a car that drove straight at that pose up to the point."""
         ego = self.env.ego
         frames = []
         for k in range(self.context - 1, -1, -1):
-            position, heading = self.pose(point.s - k * self.step_m, offset)
+            position, heading = self.pose(point, offset, angle, back=k * self.step_m)
             frames.append(self.env.camera.render(position, heading, [(position, heading, ego.LENGTH, ego.WIDTH, "ego")]))
         return frames
 
-    def place(self, point: ProbePoint, offset: float) -> None:
-        """Put the ego at the point, ``offset`` m left of the centre line."""
-        self.env.place_ego(*self.pose(point.s, offset))
+    def place(self, point: ProbePoint, offset: float, angle: float = 0.0) -> None:
+        """Put the ego at the point, ``offset`` m left of the centre line, heading ``angle`` rad left of the lane."""
+        self.env.place_ego(*self.pose(point, offset, angle))
 
 
 def fit_lines(offsets: np.ndarray, lateral: np.ndarray) -> dict[str, list[float]]:
@@ -122,55 +131,72 @@ def fit_lines(offsets: np.ndarray, lateral: np.ndarray) -> dict[str, list[float]
     return {"slope": coef[0].tolist(), "intercept": coef[1].tolist(), "r2": r2.tolist()}
 
 
+def sweeps(offsets: Sequence[float], angles: Sequence[float]) -> dict[str, list[tuple[float, float, float]]]:
+    """The probed states, ``(offset m, angle rad, the swept value)``: offsets heading along the lane, and angles
+    on the centre line."""
+    return {"offset": [(float(d), 0.0, float(d)) for d in offsets],
+            "heading": [(0.0, float(a), float(a)) for a in angles]}
+
+
 @torch.no_grad()
 def probe_policy(policy: Any, scene: OffsetScene, points: Sequence[ProbePoint], offsets: Sequence[float],
-                 frames: dict | None = None) -> dict[str, Any]:
-    """The probe's figures (module doc) for a :class:`~vint_adapt.evaluation.runner.ModelPolicy`. ``frames``
-    caches the rendered context frames by (point index, offset) across models."""
+                 angles: Sequence[float] = (), frames: dict | None = None) -> dict[str, Any]:
+    """The probe's figures (module doc) for a :class:`~vint_adapt.evaluation.runner.ModelPolicy`, per sweep
+    (``offset``; ``heading`` when ``angles`` are given) and goal variant. ``frames`` caches the rendered context
+    frames by (point index, offset, angle) across models."""
     frames = {} if frames is None else frames
-    rows = {"closed_loop": [], "vision_only": []}
-    used = []
-    for i, point in enumerate(points):
-        scene.enter(point)
-        centred_goal = policy.goals(scene.env)
-        for offset in offsets:
-            key = (i, float(offset))
-            if key not in frames:
-                frames[key] = scene.frames(point, offset)
-            scene.place(point, offset)
-            goals = {"closed_loop": policy.goals(scene.env), "vision_only": centred_goal}
-            for variant, goal in goals.items():
-                policy.reset(scene.env)
-                for frame in frames[key]:
-                    policy.observe(frame)
-                _, actions = policy.decide(goal)
-                rows[variant].append(actions[0, :, 1].double().numpy() * policy.normalizer)
-            used.append(float(offset))
-    d = np.asarray(used)
-    return {variant: {**fit_lines(d, np.stack(lateral)), "samples": len(d)} for variant, lateral in rows.items()}
+    figures: dict[str, Any] = {}
+    for sweep, states in sweeps(offsets, angles).items():
+        if not states:
+            continue
+        rows: dict[str, list] = {"closed_loop": [], "vision_only": []}
+        swept = []
+        for i, point in enumerate(points):
+            scene.enter(point)
+            centred_goal = policy.goals(scene.env)
+            for offset, angle, value in states:
+                key = (i, offset, angle)
+                if key not in frames:
+                    frames[key] = scene.frames(point, offset, angle)
+                scene.place(point, offset, angle)
+                for variant, goal in (("closed_loop", policy.goals(scene.env)), ("vision_only", centred_goal)):
+                    policy.reset(scene.env)
+                    for frame in frames[key]:
+                        policy.observe(frame)
+                    _, actions = policy.decide(goal)
+                    rows[variant].append(actions[0, :, 1].double().numpy() * policy.normalizer)
+                swept.append(value)
+        figures[sweep] = {variant: {**fit_lines(np.asarray(swept), np.stack(lateral)), "samples": len(swept)}
+                          for variant, lateral in rows.items()}
+    return figures
 
 
 def autopilot_reference(scene: OffsetScene, points: Sequence[ProbePoint], offsets: Sequence[float],
-                        horizon: int = 5) -> dict[str, Any]:
-    """The same figures for the data's driver, :class:`~vint_adapt.sim.autopilot.RouteAutopilot`, driven from
-    each offset for ``horizon`` policy steps: the lateral coordinates of its poses in the start's robot frame
-    are what the action labels of an off-centre frame teach (perturbed samples are left out of training)."""
+                        angles: Sequence[float] = (), horizon: int = 5) -> dict[str, Any]:
+    """The same fits for the data's driver, :class:`~vint_adapt.sim.autopilot.RouteAutopilot`, driven from
+    each state for ``horizon`` policy steps: the lateral coordinates of its poses in the start's robot frame
+    are what the action labels of such a frame teach (perturbed samples are left out of training)."""
     from vint_adapt.geometry import to_robot_frame
     from vint_adapt.sim.autopilot import RouteAutopilot
 
-    autopilot, rows, used = RouteAutopilot(), [], []
-    for point in points:
-        for offset in offsets:
-            scene.enter(point)
-            scene.place(point, offset)
-            origin, yaw = scene.env.ego_pose()
-            lateral = []
-            for _ in range(horizon):
-                scene.env.drive(autopilot)
-                lateral.append(to_robot_frame(scene.env.ego_pose()[0], origin, yaw)[1])
-            rows.append(lateral)
-            used.append(float(offset))
-    return {**fit_lines(np.asarray(used), np.asarray(rows)), "samples": len(used)}
+    autopilot, figures = RouteAutopilot(), {}
+    for sweep, states in sweeps(offsets, angles).items():
+        if not states:
+            continue
+        rows, swept = [], []
+        for point in points:
+            for offset, angle, value in states:
+                scene.enter(point)
+                scene.place(point, offset, angle)
+                origin, yaw = scene.env.ego_pose()
+                lateral = []
+                for _ in range(horizon):
+                    scene.env.drive(autopilot)
+                    lateral.append(to_robot_frame(scene.env.ego_pose()[0], origin, yaw)[1])
+                rows.append(lateral)
+                swept.append(value)
+        figures[sweep] = {**fit_lines(np.asarray(swept), np.asarray(rows)), "samples": len(swept)}
+    return figures
 
 
 def parse_model(spec: str) -> tuple[str, float | None]:
@@ -180,14 +206,14 @@ def parse_model(spec: str) -> tuple[str, float | None]:
 
 
 def run_probe(models: Sequence[str], town: str = "test", count: int = 40, seed: int = 1000,
-              offsets: Sequence[float] = OFFSETS) -> dict[str, Any]:
+              offsets: Sequence[float] = OFFSETS, angles: Sequence[float] = ANGLES) -> dict[str, Any]:
     """Probe each ``PATH[@LEAD_S]`` in ``models`` on the same points of ``town`` (module doc)."""
     from vint_adapt.evaluation.runner import make_env, make_policy
     from vint_adapt.evaluation.settings import EvalConfig
     from vint_adapt.sim.towns import resolve_town_config
 
-    results: dict[str, Any] = {"schema": SCHEMA, "town": town, "offsets": list(offsets), "autopilot": None,
-                               "models": {}}
+    results: dict[str, Any] = {"schema": SCHEMA, "town": town, "offsets": list(offsets), "angles": list(angles),
+                               "autopilot": None, "models": {}}
     scenes: dict[str, tuple[OffsetScene, list, dict]] = {}  # by camera: the same frames for every model
     for spec in models:
         path, lead = parse_model(spec)
@@ -201,8 +227,9 @@ def run_probe(models: Sequence[str], town: str = "test", count: int = 40, seed: 
                                      points, {})
         scene, points, frames = scenes[config.camera]
         if results["autopilot"] is None:
-            results["autopilot"] = autopilot_reference(scene, points, offsets, horizon=int(policy.model.len_traj_pred))
-        figures = probe_policy(policy, scene, points, offsets, frames)
+            results["autopilot"] = autopilot_reference(scene, points, offsets, angles,
+                                                       horizon=int(policy.model.len_traj_pred))
+        figures = probe_policy(policy, scene, points, offsets, angles, frames)
         results["models"][spec] = {"checkpoint": meta.get("checkpoint"), "task": meta.get("task"),
                                    "goal": policy.goal, "goal_lead_s": policy.goal_lead_s,
                                    "camera": config.camera, "points": len(points), **figures}
@@ -210,7 +237,8 @@ def run_probe(models: Sequence[str], town: str = "test", count: int = 40, seed: 
 
 
 def offset_picture(results: dict[str, Any], path: str | Path, labels: Sequence[str] | None = None) -> Path:
-    """Bar chart of each model's last-waypoint slope (closed loop and vision only), -1 = back to the centre."""
+    """Bar charts of each model's last-waypoint slope per sweep (closed loop and vision only), with the
+    autopilot's: what the labels teach."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -218,17 +246,19 @@ def offset_picture(results: dict[str, Any], path: str | Path, labels: Sequence[s
 
     names = list(results["models"])
     labels = list(labels) if labels else [Path(n.split("@")[0]).name for n in names]
+    shown = [sweep for sweep in ("offset", "heading") if sweep in results["models"][names[0]]]
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.1 * len(names)), 4.0))
-    for shift, variant in ((-0.2, "closed_loop"), (0.2, "vision_only")):
-        ax.bar(x + shift, [results["models"][n][variant]["slope"][-1] for n in names], 0.4, label=variant)
-    ax.axhline(-1.0, color="k", ls="--", lw=0.8)
-    if results.get("autopilot"):
-        ax.axhline(results["autopilot"]["slope"][-1], color="g", ls=":", label="autopilot (what labels teach)")
-    ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel("last waypoint lateral / car offset")
-    ax.set_title(f"offset probe, town {results['town']} (-1: steers back to the centre, 0: blind)")
-    ax.legend()
+    fig, axes = plt.subplots(len(shown), 1, figsize=(max(6.0, 1.1 * len(names)), 3.2 * len(shown)), squeeze=False)
+    units = {"offset": "last waypoint lateral (m) / car offset (m)", "heading": "last waypoint lateral (m) / car angle (rad)"}
+    for ax, sweep in zip(axes[:, 0], shown):
+        for shift, variant in ((-0.2, "closed_loop"), (0.2, "vision_only")):
+            ax.bar(x + shift, [results["models"][n][sweep][variant]["slope"][-1] for n in names], 0.4, label=variant)
+        ax.axhline(results["autopilot"][sweep]["slope"][-1], color="g", ls=":", label="autopilot (what labels teach)")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel(units[sweep], fontsize=8)
+        ax.set_title(f"{sweep} sweep, town {results['town']} (the autopilot's slope: steers back; 0: blind)", fontsize=9)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -238,7 +268,7 @@ def offset_picture(results: dict[str, Any], path: str | Path, labels: Sequence[s
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: print (and optionally write) each model's offset slopes."""
+    """CLI: print (and optionally write) each model's slopes."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("models", nargs="+", help="model files or run folders, PATH@LEAD_S for a goal lead (s)")
     parser.add_argument("--town", default="test")
@@ -251,12 +281,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.labels and len(args.labels) != len(args.models):
         parser.error(f"--labels gives {len(args.labels)} names for {len(args.models)} models")
     results = run_probe(args.models, args.town, args.points, args.seed)
-    reference = results["autopilot"]
-    print(f"autopilot (what the labels teach): slope {' '.join(f'{s:+.2f}' for s in reference['slope'])}")
-    for name, figures in results["models"].items():
-        cells = "  ".join(f"{v}: slope {' '.join(f'{s:+.2f}' for s in figures[v]['slope'])} "
-                          f"bias {figures[v]['intercept'][-1]:+.2f} m" for v in ("closed_loop", "vision_only"))
-        print(f"{name}  ({figures['goal']}, {figures['points']} points)  {cells}")
+    for sweep, reference in results["autopilot"].items():
+        print(f"[{sweep}] autopilot (what the labels teach): slope {' '.join(f'{v:+.2f}' for v in reference['slope'])}")
+        for name, figures in results["models"].items():
+            cells = "  ".join(f"{v}: slope {' '.join(f'{x:+.2f}' for x in figures[sweep][v]['slope'])} "
+                              f"bias {figures[sweep][v]['intercept'][-1]:+.2f} m" for v in ("closed_loop", "vision_only"))
+            print(f"[{sweep}] {name}  ({figures['goal']}, {figures['points']} points)  {cells}")
     if args.out:
         write_json(args.out, results)
     if args.picture:
