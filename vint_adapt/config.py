@@ -125,6 +125,11 @@ class DataConfig(GoalSampling):
     # 0..1: the probability a training sample is mirrored left-right, frames, labels and goal alike
     # (data/augment.py: mirror_item); lane keeping is symmetric, a bias learnt from a few drives is not
     mirror: float = 0.0
+    # 0..1: the probability a training sample's past context frames are all replaced by its current frame
+    # (ChauffeurNet's past-motion dropout): a policy that sees its past motion can predict the future by
+    # continuing it and never learn to read its lane offset from the current frame (results/README.md,
+    # session 18, the offset probe). Evaluation always gives the real history.
+    history_dropout: float = 0.0
     # the camera of every town this run collects, reads and (after training) drives: topdown | forward; null =
     # each town's own. model.pt records it, and evaluating that model renders any town with it
     camera: Optional[str] = None
@@ -319,6 +324,7 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("data.waypoint_spacing", _positive, ">= 1"), ("data.min_dist_cat", _non_negative, ">= 0"),
     ("data.max_action_distance", _positive, ">= 1"), ("data.end_slack", _non_negative, ">= 0"),
     ("data.colour_jitter", _unit_interval, "in [0, 1]"), ("data.mirror", _unit_interval, "in [0, 1]"),
+    ("data.history_dropout", _unit_interval, "in [0, 1]"),
     ("data.metric_waypoint_spacing", _positive, "> 0"),
     ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
     ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),

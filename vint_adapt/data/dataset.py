@@ -54,6 +54,7 @@ class ViNTDataset(Dataset):
         skip_perturbed: bool = True,
         mirror: float = 0.0,
         mirror_offset: int | None = None,
+        history_dropout: float = 0.0,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
@@ -71,6 +72,8 @@ class ViNTDataset(Dataset):
         if self.mirror and frame_offsets is not None and mirror_offset is None:
             raise ValueError("data.mirror with a per-frame table needs mirror_offset, the mirrored frames' first row")
         self.mirror_offset = mirror_offset
+        # data.history_dropout: items whose past context frames are all their current frame, with this probability
+        self.history_dropout = check_strength(history_dropout, "data.history_dropout")
         self.config = sampling if sampling is not None else SamplingConfig()
         self.learn_angle = learn_angle
         self.normalize = normalize
@@ -110,6 +113,8 @@ class ViNTDataset(Dataset):
         context_times = np.arange(
             sample.curr_time - cfg.context_size * spacing, sample.curr_time + 1, spacing
         )
+        if self.history_dropout and rng.random() < self.history_dropout:  # drawn after the goal, as mirroring
+            context_times = np.full_like(context_times, sample.curr_time)
         obs = frames_to_channels(traj.frames[context_times])
 
         actions, goal_pos = action_labels(
