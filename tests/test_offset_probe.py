@@ -11,11 +11,11 @@ import torch
 from vint_adapt.evaluation.goals import GoalProvider
 from vint_adapt.evaluation.offset_probe import (ANGLES, OFFSETS, OffsetScene, autopilot_reference, fit_lines, main,
                                                 parse_model, probe_points, probe_policy)
-from vint_adapt.evaluation.runner import make_env
+from vint_adapt.evaluation.runner import episode_route, make_env
 from vint_adapt.evaluation.settings import EvalConfig
 from vint_adapt.model.vint import ViNT
 from vint_adapt.registry import get_adapter, make_task
-from vint_adapt.sim.route import ROAD_PIECES
+from vint_adapt.sim.route import ROAD_PIECES, Route
 from vint_adapt.sim.towns import resolve_town_config
 from vint_adapt.training.build import save_model
 
@@ -147,3 +147,22 @@ def test_cli_probes_a_model_file_and_writes_json_and_picture(tmp_path) -> None:
     assert np.isfinite(figures["heading"]["vision_only"]["slope"]).all()
     assert results["autopilot"]["offset"]["slope"][-1] < -0.5
     assert picture.stat().st_size > 0
+
+
+def test_a_town_drawn_in_another_look_keeps_its_roads() -> None:
+    from vint_adapt.sim.camera import make_camera
+    from vint_adapt.sim.town_generator import generated_town
+    from vint_adapt.sim.towns import LOOK_FIELDS, get_town, with_look_of
+
+    val, source = resolve_town_config("val"), generated_town(5)
+    swapped = with_look_of(val, source)
+    assert swapped.name == f"val_look_{source.name}" and swapped.layout_seed == val.layout_seed
+    assert all(getattr(swapped, k) == getattr(source, k) for k in LOOK_FIELDS)
+    assert swapped.grid == val.grid and swapped.lane_width == val.lane_width and swapped.vehicle_color == val.vehicle_color
+    town, other = get_town(val), get_town(swapped)
+    assert sorted(town.lane_info) == sorted(other.lane_info)
+    pose = Route(town, episode_route(town, 1000, 150.0)).pose_at(20.0)
+    for config, seen in ((val, town), (source, other)):  # the same place: the ground is the look's
+        frame = make_camera(seen).render(*pose).reshape(-1, 3).astype(float)
+        ground = np.abs(frame - np.asarray(config.offroad_color)).max(1) <= config.texture + 2
+        assert ground.mean() > 0.3

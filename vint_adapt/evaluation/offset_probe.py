@@ -1,7 +1,7 @@
 """Offset probe: does a policy see that it sits off the lane centre, or turned from it, and steer back?
 
-``python -m vint_adapt.evaluation.offset_probe MODEL[@LEAD_S] [...] --town test [--points 40] [--out f.json]
-[--picture f.png]``
+``python -m vint_adapt.evaluation.offset_probe MODEL[@LEAD_S] [...] --town test [--look-from TOWN] [--points 40]
+[--out f.json] [--picture f.png]``
 
 Closed-loop figures mix perception, control and compounding; this probe isolates the first link. On straight
 route pieces of a town (no traffic), the car is placed in known states and its context frames are rendered
@@ -23,7 +23,8 @@ damped path). Two goal variants:
 * ``vision_only``: the goal made as if the car were on the centre line heading along it, so only the frames
   carry the perturbation (an image goal is the same in both: it is rendered at the route pose ahead).
 
-Every model sees the same points and frames (``--seed``, ``--points``): episode routes of the evaluation's
+``--look-from generated:5`` draws the town's layout in another town's look (:func:`~vint_adapt.sim.towns.with_look_of`),
+to tell what a blind policy owes to the look. Every model sees the same points and frames (``--seed``, ``--points``): episode routes of the evaluation's
 seeds, one point every 10 m of straight road, straight from 12 m behind to 12 m ahead (:func:`probe_points`).
 """
 
@@ -205,14 +206,15 @@ def parse_model(spec: str) -> tuple[str, float | None]:
     return path, (float(lead) if lead else None)
 
 
-def run_probe(models: Sequence[str], town: str = "test", count: int = 40, seed: int = 1000,
+def run_probe(models: Sequence[str], town: Any = "test", count: int = 40, seed: int = 1000,
               offsets: Sequence[float] = OFFSETS, angles: Sequence[float] = ANGLES) -> dict[str, Any]:
-    """Probe each ``PATH[@LEAD_S]`` in ``models`` on the same points of ``town`` (module doc)."""
+    """Probe each ``PATH[@LEAD_S]`` in ``models`` on the same points of ``town`` (a name or a
+    :class:`~vint_adapt.sim.towns.TownConfig`; module doc)."""
     from vint_adapt.evaluation.runner import make_env, make_policy
     from vint_adapt.evaluation.settings import EvalConfig
     from vint_adapt.sim.towns import resolve_town_config
 
-    results: dict[str, Any] = {"schema": SCHEMA, "town": town, "offsets": list(offsets), "angles": list(angles),
+    results: dict[str, Any] = {"schema": SCHEMA, "town": getattr(town, "name", town), "offsets": list(offsets), "angles": list(angles),
                                "autopilot": None, "models": {}}
     scenes: dict[str, tuple[OffsetScene, list, dict]] = {}  # by camera: the same frames for every model
     for spec in models:
@@ -272,6 +274,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("models", nargs="+", help="model files or run folders, PATH@LEAD_S for a goal lead (s)")
     parser.add_argument("--town", default="test")
+    parser.add_argument("--look-from", help="draw the town in this other town's look (its layout kept): is a "
+                        "failure the look's or the roads'?")
     parser.add_argument("--points", type=int, default=40)
     parser.add_argument("--seed", type=int, default=1000, help="first episode seed whose route gives points")
     parser.add_argument("--out", help="write the figures as JSON here")
@@ -280,7 +284,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.labels and len(args.labels) != len(args.models):
         parser.error(f"--labels gives {len(args.labels)} names for {len(args.models)} models")
-    results = run_probe(args.models, args.town, args.points, args.seed)
+    town: Any = args.town
+    if args.look_from:
+        from vint_adapt.sim.towns import resolve_town_config, with_look_of
+
+        town = with_look_of(resolve_town_config(args.town), resolve_town_config(args.look_from))
+    results = run_probe(args.models, town, args.points, args.seed)
     for sweep, reference in results["autopilot"].items():
         print(f"[{sweep}] autopilot (what the labels teach): slope {' '.join(f'{v:+.2f}' for v in reference['slope'])}")
         for name, figures in results["models"].items():

@@ -131,6 +131,17 @@ def load_town_config(name_or_path: str | Path) -> TownConfig:
     return TownConfig.from_dict(values)
 
 
+# what makes a town's look (its ground-plane colours and grain), apart from its layout, vehicles and camera
+LOOK_FIELDS = ("road_color", "offroad_color", "lane_line_color", "centre_line_color", "texture")
+
+
+def with_look_of(town: TownConfig, other: TownConfig) -> TownConfig:
+    """``town``'s layout drawn in ``other``'s look (:data:`LOOK_FIELDS`), named ``<town>_look_<other>``: tells
+    what a policy's failure in ``town`` owes to its look rather than to its roads."""
+    return dataclasses.replace(town, name=f"{town.name}_look_{other.name}",
+                               **{key: getattr(other, key) for key in LOOK_FIELDS})
+
+
 def resolve_town_config(town: TownConfig | str | Path | dict, camera: str | None = None) -> TownConfig:
     """Accept a config, a name / YAML path, or a dict (e.g. a Hydra ``env`` node converted to a container);
     ``camera`` (``data.camera``, a model's recorded camera) replaces the town's own when given."""
