@@ -15,12 +15,13 @@ evaluation (the route goal point against the ego):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 import torch
 
-from vint_adapt.data.sampling import GoalDraw
+from vint_adapt.data.sampling import GoalDraw, Sample, SamplingConfig
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.geometry import wrap_angle
 from vint_adapt.registry import register_task
@@ -56,6 +57,13 @@ def command_from_heading(delta_yaw: float, turn_rad: float = TURN_RAD) -> int:
     return STRAIGHT
 
 
+@dataclass(frozen=True)
+class CommandDraw(GoalDraw):
+    """A goal draw that keeps the sample's current frame: the heading rule compares the goal's yaw with it."""
+
+    curr_time: int = 0
+
+
 @register_task("routing")
 class RoutingTask(PositionTask):
     """Goal = command index (int64 scalar) of the pose 1.25-1.75 s ahead, by ``rule`` (module doc)."""
@@ -86,14 +94,21 @@ class RoutingTask(PositionTask):
             return command_from_heading(delta_yaw, self.turn_rad)
         return command_from_lateral(float(goal_pos[1]), self.threshold)
 
+    def draw_goal(self, rng: np.random.Generator, sample: Sample, trajectories: Sequence[Trajectory],
+                  goals_index: np.ndarray, config: SamplingConfig) -> CommandDraw:
+        """The position task's draw, remembering the sample's current frame."""
+        draw = super().draw_goal(rng, sample, trajectories, goals_index, config)
+        return CommandDraw(**vars(draw), curr_time=sample.curr_time)
+
     def training_goal(
         self, draw: GoalDraw, trajectories: Sequence[Trajectory], goal_pos: np.ndarray
     ) -> torch.Tensor:
         """Command index of the drawn future pose, int64 scalar."""
         delta_yaw = 0.0
         if self.rule == "heading":
-            if draw.curr_time is None:
-                raise ValueError("routing rule 'heading' needs the goal draw's current frame (GoalDraw.curr_time)")
+            if not isinstance(draw, CommandDraw):
+                raise ValueError("routing rule 'heading' needs a draw from RoutingTask.draw_goal (it keeps the "
+                                 f"sample's frame), got {type(draw).__name__}")
             yaw = trajectories[draw.traj_index].yaw
             delta_yaw = float(yaw[draw.goal_time] - yaw[draw.curr_time])
         return torch.tensor(self.command(goal_pos, delta_yaw), dtype=torch.int64)

@@ -72,14 +72,12 @@ class Sample:
 
 @dataclass(frozen=True)
 class GoalDraw:
-    """A drawn goal: where it is, whether it is a negative, its distance label in waypoint steps, and (for a
-    positive) the sample's current frame it was drawn from."""
+    """A drawn goal: where it is, whether it is a negative, and its distance label in waypoint steps."""
 
     traj_index: int
     goal_time: int
     negative: bool
     distance: int
-    curr_time: int | None = None
 
 
 def build_samples_index(traj_lengths: Sequence[int], config: SamplingConfig,
@@ -148,7 +146,7 @@ def draw_image_goal(
     if steps == 0:
         return draw_negative(rng, goals_index, config)
     goal_time = sample.curr_time + int(steps) * config.waypoint_spacing
-    return GoalDraw(sample.traj_index, goal_time, False, int(steps), sample.curr_time)
+    return GoalDraw(sample.traj_index, goal_time, False, int(steps))
 
 
 def draw_window_goal(
@@ -165,8 +163,7 @@ def draw_window_goal(
     if room < 1:
         raise ValueError(f"no future frame after {sample.curr_time} in a trajectory of {traj_len}")
     offset = min(int(rng.integers(min_frames, max_frames + 1)), room)
-    return GoalDraw(sample.traj_index, sample.curr_time + offset, False, offset // config.waypoint_spacing,
-                    sample.curr_time)
+    return GoalDraw(sample.traj_index, sample.curr_time + offset, False, offset // config.waypoint_spacing)
 
 
 def action_mask(draw: GoalDraw, config: SamplingConfig) -> bool:
