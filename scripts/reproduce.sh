@@ -118,3 +118,16 @@ for s in 0 1 2; do
     data.max_action_distance=5 eval.goal_horizon_s=0.75 seed=$s hydra.run.dir=outputs/s17/test/image_finetune_act1-4_h0.06_s$s
 done
 "$PY" -m vint_adapt.results outputs/s17/test --out results/table_session17.csv
+
+# session 18 (issue 16): where the lane is lost. The offset probe of the final models above in val and test (writes
+# outputs/s18/offset_probe_{val,test}.{json,png}, committed as results/offset_probe_session18_*), the val town
+# drawn in source looks, and the three routing val runs (results/table_session18_val.csv)
+bash results/session18/probe_all.sh
+bash results/session18/look_from.sh
+for args in "cfe_heading_h0.06_s0 +task.goal_options.rule=heading" "cfe_hd0.5_h0.06_s0 data.history_dropout=0.5" \
+    "cfe_heading_hd0.5_h0.06_s0 +task.goal_options.rule=heading data.history_dropout=0.5"; do
+  set -- $args
+  name=$1; shift
+  "$PY" -m vint_adapt +study=s8_adapt seed=0 task=command_frozen_encoder data.hours=0.06 "$@" hydra.run.dir=outputs/s18/val/$name
+done
+"$PY" -m vint_adapt.results outputs/s18/val --out results/table_session18_val.csv
