@@ -213,11 +213,18 @@ def test_eval_equals_merged_model(inputs, base_outputs) -> None:
     randomise_lora_b(model)
     adapted = run(model, inputs)
     assert max_diff(adapted, base_outputs) > 1e-4  # the default targets change eval-mode outputs
+    # merged against LoRA in float64: in float32 the merged weights' rounding, carried through tokens of ~1e2,
+    # reaches 1.2e-5 on the distance output (~0.2) with one thread's summation order (seen under xdist)
+    inputs64 = tuple(x.double() for x in inputs)
+    model64 = copy.deepcopy(model).double()
+    adapted64 = run(model64, inputs64)
+    for x, y in zip(run(merge_lora(model64), inputs64), adapted64):
+        torch.testing.assert_close(x, y, rtol=1e-9, atol=1e-9 * y.abs().max().item())
     merged = merge_lora(model)
     assert type(merged) is ViNT
     assert not lora_layer_names(merged)
     assert list(merged.state_dict()) == list(small_vint().state_dict())
-    assert_outputs_close(run(merged, inputs), adapted)
+    assert max_diff(run(merged, inputs), adapted) < 1e-3  # float32: the same outputs up to rounding
     assert max_diff(run(merged, inputs), base_outputs) > 1e-4
     # a plain model again: trainable as a fresh ViNT, the fused eval path allowed again
     assert all(p.requires_grad == ("sa_layer" not in n) for n, p in merged.named_parameters())
