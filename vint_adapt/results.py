@@ -31,6 +31,7 @@ import os
 import sys
 import warnings
 from collections import defaultdict
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
@@ -368,13 +369,8 @@ def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | N
         return image_action_window(data or (lambda key: None))
     window_keys = {"min_horizon_s", "max_horizon_s"}
     options, defaults = dict(options or {}), LEGACY_GOAL_WINDOW
-    if not window_keys <= options.keys() and model and Path(model).is_file():
-        from vint_adapt.checkpoint import CheckpointError, load_checkpoint
-
-        try:
-            saved = load_checkpoint(model).get("goal_options")
-        except CheckpointError:  # not a readable model file: the legacy window
-            saved = None
+    if not window_keys <= options.keys():
+        saved = saved_goal_options(model)
         if saved is not None:
             options = {**saved, **options}
             defaults = SESSION15_DEFAULT_WINDOW  # the file knew options, but saved only those given
@@ -384,20 +380,31 @@ def goal_window(goal: str | None, options: dict[str, Any] | None, model: str | N
     return f"{default[0]:g}-{default[1]:g}" if default else None
 
 
+def saved_goal_options(model: str | None) -> dict[str, Any] | None:
+    """The goal options a model file saved (None: no readable model file, or it saved none). The goal window
+    and the command rule of a row both ask, and the file holds the whole model: it is read once per version."""
+    if not model or not Path(model).is_file():
+        return None
+    return _goal_options_of(str(model), Path(model).stat().st_mtime_ns)
+
+
+@lru_cache(maxsize=64)
+def _goal_options_of(model: str, mtime_ns: int) -> dict[str, Any] | None:
+    from vint_adapt.checkpoint import CheckpointError, load_checkpoint
+
+    try:
+        return load_checkpoint(model).get("goal_options")
+    except CheckpointError:  # not a readable model file
+        return None
+
+
 def command_rule(goal: str | None, options: dict[str, Any] | None, model: str | None) -> str | None:
     """How a routing row's commands were labelled (``tasks.routing``: ``lateral``, the paper's, or
     ``heading``); None for other goals. From the recorded goal options, else the model file's (read only when
     nothing was recorded); runs made before the rule existed are ``lateral``."""
     if goal != "routing":
         return None
-    options = dict(options or {})
-    if not options and model and Path(model).is_file():
-        from vint_adapt.checkpoint import CheckpointError, load_checkpoint
-
-        try:
-            options = dict(load_checkpoint(model).get("goal_options") or {})
-        except CheckpointError:
-            pass
+    options = dict(options or {}) or dict(saved_goal_options(model) or {})
     return str(options.get("rule") or "lateral")
 
 

@@ -23,9 +23,10 @@ damped path). Two goal variants:
 * ``vision_only``: the goal made as if the car were on the centre line heading along it, so only the frames
   carry the perturbation (an image goal is the same in both: it is rendered at the route pose ahead).
 
-``--look-from generated:5`` draws the town's layout in another town's look (:func:`~vint_adapt.sim.towns.with_look_of`),
-to tell what a blind policy owes to the look. Every model sees the same points and frames (``--seed``, ``--points``): episode routes of the evaluation's
-seeds, one point every 10 m of straight road, straight from 12 m behind to 12 m ahead (:func:`probe_points`).
+``--look-from generated:5`` draws the town's layout in another town's look
+(:func:`~vint_adapt.sim.towns.with_look_of`), to tell what a blind policy owes to the look. Every model sees the
+same points and frames (``--seed``, ``--points``): episode routes of the evaluation's seeds, one point every 10 m
+of straight road, straight from 12 m behind to 12 m ahead (:func:`probe_points`).
 """
 
 from __future__ import annotations
@@ -46,17 +47,20 @@ ANGLES = (-0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15)  # radians, + = turned left 
 SCHEMA = "vint_adapt.offset_probe/1"
 
 
+def left_normal_sim(heading_sim: float) -> np.ndarray:
+    """Unit vector to the LEFT of ``heading_sim`` in highway-env's y-down frame (:class:`~vint_adapt.sim.route.
+    Route` measures offsets against the same convention). Computed here, not through :mod:`vint_adapt.geometry`:
+    the top-down camera samples a raster, and a round trip through the world frame moves poses by ~1e-15 m, which
+    flips samples on cell boundaries and changes the committed probe figures in their second decimal."""
+    return np.array([np.sin(heading_sim), -np.cos(heading_sim)])
+
+
 @dataclass
 class ProbePoint:
     """A probe pose: a route (lane indices) and an arc length on it, lying on straight road."""
 
     lanes: list
     s: float
-
-
-def left_normal_sim(heading_sim: float) -> np.ndarray:
-    """Unit vector to the LEFT of ``heading_sim`` in highway-env's y-down frame."""
-    return np.array([np.sin(heading_sim), -np.cos(heading_sim)])
 
 
 def probe_points(town: Any, count: int, seed: int = 1000, route_length: float = 150.0, spacing: float = 10.0,
@@ -74,7 +78,7 @@ def probe_points(town: Any, count: int, seed: int = 1000, route_length: float = 
         route = Route(town, lanes)
         is_straight = route.piece == straight
         last = -np.inf
-        for i, s in enumerate(route.s):
+        for s in route.s:
             if s - last < spacing or s < behind or s > route.length - ahead:
                 continue
             window = (route.s >= s - behind) & (route.s <= s + ahead)
@@ -214,8 +218,8 @@ def run_probe(models: Sequence[str], town: Any = "test", count: int = 40, seed: 
     from vint_adapt.evaluation.settings import EvalConfig
     from vint_adapt.sim.towns import resolve_town_config
 
-    results: dict[str, Any] = {"schema": SCHEMA, "town": getattr(town, "name", town), "offsets": list(offsets), "angles": list(angles),
-                               "autopilot": None, "models": {}}
+    results: dict[str, Any] = {"schema": SCHEMA, "town": getattr(town, "name", town), "offsets": list(offsets),
+                               "angles": list(angles), "autopilot": None, "models": {}}
     scenes: dict[str, tuple[OffsetScene, list, dict]] = {}  # by camera: the same frames for every model
     for spec in models:
         path, lead = parse_model(spec)
