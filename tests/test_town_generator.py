@@ -7,9 +7,9 @@ import pytest
 from omegaconf import OmegaConf
 
 from vint_adapt.datasets import run_towns
-from vint_adapt.sim.town_generator import (HELD_OUT_ROADS, MAX_GROUND_BRIGHTNESS, MIN_ROAD_DISTANCE, brightness,
-                                           expand_town_names, generated_town, outside_held_out_look,
-                                           parse_generated, rgb_distance)
+from vint_adapt.sim.town_generator import (FAMILIES, HELD_OUT_GROUNDS, HELD_OUT_ROADS, MAX_GROUND_BRIGHTNESS,
+                                           MIN_GROUND_DISTANCE, MIN_ROAD_DISTANCE, brightness, expand_town_names,
+                                           generated_town, outside_held_out_look, parse_generated, rgb_distance)
 from vint_adapt.sim.towns import get_town, load_town_config
 
 HELD_OUT = [load_town_config(name) for name in ("target", "val", "test")]
@@ -38,29 +38,55 @@ def test_forty_towns_have_distinct_layouts_and_looks_and_all_drive():
         assert town.route_length(town.random_route(rng, min_length=150.0)) >= 150.0
 
 
-def test_no_generated_town_has_the_held_out_look():
+def test_the_first_family_is_the_shipped_backbones_source_towns():
+    # the shipped backbone's record names generated:0-39; a change here would silently change its source data
+    assert [generated_town(i).fingerprint() for i in (0, 1, 7, 39)] == ["6e95e016", "f764090f", "b9a8f623", "eb0cdc1d"]
+    assert generated_town(7, "generated") == generated_town(7)
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_no_generated_town_has_the_held_out_look(family):
     # the rule's constants describe the real held-out configs
     assert set(HELD_OUT_ROADS) == {town.road_color for town in HELD_OUT}
-    assert all(brightness(town.offroad_color) > MAX_GROUND_BRIGHTNESS + 30 for town in HELD_OUT)
+    assert set(HELD_OUT_GROUNDS) == {town.offroad_color for town in HELD_OUT}
     assert not any(outside_held_out_look(town) for town in HELD_OUT)
     for i in range(500):
-        town = generated_town(i)
+        town = generated_town(i, family)
         assert outside_held_out_look(town)
-        assert brightness(town.offroad_color) <= MAX_GROUND_BRIGHTNESS
+        assert brightness(town.offroad_color) <= FAMILIES[family].max_ground_brightness
         for held_out in HELD_OUT:
             assert rgb_distance(town.road_color, held_out.road_color) >= MIN_ROAD_DISTANCE
-            assert rgb_distance(town.offroad_color, held_out.offroad_color) > 60
+            assert rgb_distance(town.offroad_color, held_out.offroad_color) >= MIN_GROUND_DISTANCE
+
+
+def test_the_bright_family_shows_the_contrast_the_first_family_lacks():
+    first = [generated_town(i) for i in range(40)]
+    bright = [generated_town(i, "bright") for i in range(40)]
+    held_out_contrast = brightness(HELD_OUT_GROUNDS[0]) - brightness(HELD_OUT_ROADS[0])  # +140
+
+    def contrast(town):
+        return brightness(town.offroad_color) - brightness(town.road_color)
+
+    assert all(brightness(t.offroad_color) <= MAX_GROUND_BRIGHTNESS for t in first)
+    assert max(contrast(t) for t in first) < 90 < held_out_contrast
+    assert all(contrast(t) > 40 for t in bright)  # every bright-family road is darker than its ground
+    assert sum(contrast(t) >= held_out_contrast - 20 for t in bright) >= 10  # and many as much as the held out
+    assert sum(brightness(t.offroad_color) > MAX_GROUND_BRIGHTNESS for t in bright) >= 20
+    assert bright[3].name == "bright_3" and bright[3].role == "source"
+    assert load_town_config("bright:3") == bright[3] != first[3]
 
 
 def test_names_and_ranges():
-    assert list(parse_generated("generated:2-5")) == [2, 3, 4, 5]
-    assert list(parse_generated("generated:9")) == [9]
+    assert parse_generated("generated:2-5") == ("generated", range(2, 6))
+    assert parse_generated("bright:9") == ("bright", range(9, 10))
     assert parse_generated("target") is None
-    assert expand_town_names(["target", "generated:0-2", {"name": "x"}]) == [
-        "target", "generated:0", "generated:1", "generated:2", {"name": "x"}]
-    cfg = OmegaConf.create({"data": {"towns": ["generated:0-39"]}, "env": None})
-    assert len(run_towns(cfg)) == 40
-    for bad in ("generated:x", "generated:5-2", "generated:-1"):
+    assert expand_town_names(["target", "generated:0-2", {"name": "x"}, "bright:4-5"]) == [
+        "target", "generated:0", "generated:1", "generated:2", {"name": "x"}, "bright:4", "bright:5"]
+    cfg = OmegaConf.create({"data": {"towns": ["generated:0-39", "bright:0-9"]}, "env": None})
+    assert len(run_towns(cfg)) == 50
+    with pytest.raises(ValueError, match="unknown generated-town family 'dark'"):
+        generated_town(0, "dark")
+    for bad in ("generated:x", "generated:5-2", "generated:-1", "bright:1-"):
         with pytest.raises(ValueError, match="generated"):
             parse_generated(bad)
     with pytest.raises(ValueError, match="names 3 towns"):

@@ -108,17 +108,17 @@ class TownConfig:
 
 
 def load_town_config(name_or_path: str | Path) -> TownConfig:
-    """Load a town config by name (``conf/env/<name>.yaml``; ``generated:<i>`` is generated source town ``i``,
-    :mod:`vint_adapt.sim.town_generator`) or from a YAML file path."""
+    """Load a town config by name (``conf/env/<name>.yaml``; ``generated:<i>`` or ``bright:<i>`` is source town
+    ``i`` of a generated family, :mod:`vint_adapt.sim.town_generator`) or from a YAML file path."""
     import yaml
 
     from vint_adapt.sim.town_generator import generated_town, parse_generated
 
-    indices = parse_generated(str(name_or_path))
-    if indices is not None:
-        if len(indices) != 1:
-            raise ValueError(f"'{name_or_path}' names {len(indices)} towns; one town is needed here")
-        return generated_town(indices[0])
+    names = parse_generated(str(name_or_path))
+    if names is not None:
+        if len(names.indices) != 1:
+            raise ValueError(f"'{name_or_path}' names {len(names.indices)} towns; one town is needed here")
+        return generated_town(names.indices[0], names.family)
     path = Path(name_or_path)
     if path.suffix not in (".yaml", ".yml"):
         path = CONF_DIR / f"{name_or_path}.yaml"
