@@ -130,4 +130,11 @@ for args in "cfe_heading_h0.06_s0 +task.goal_options.rule=heading" "cfe_hd0.5_h0
   name=$1; shift
   "$PY" -m vint_adapt +study=s8_adapt seed=0 task=command_frozen_encoder data.hours=0.06 "$@" hydra.run.dir=outputs/s18/val/$name
 done
+# issue 20: GNM pretrained by the shipped backbone's recipe, and its first row (the GPS recipe, val)
+"$PY" -m vint_adapt -m +experiment=s18_pretrain_gnm
+GNM="backbone.arch=gnm backbone.obs_encoding_size=1024 backbone.checkpoint=outputs/s18/pretrain_gnm/model.pt task.family=GNM"
+"$PY" -m vint_adapt +study=s8_adapt seed=0 task=gps_frozen_encoder data.hours=0.06 $GNM hydra.run.dir=outputs/s18/val/gnm_gfe_h0.06_s0
 "$PY" -m vint_adapt.results outputs/s18/val --out results/table_session18_val.csv
+
+# session 19 (issue 20): the GNM GPS rows in the test town (1 and 4 target trajectories, seeds 0-2)
+"$PY" -m vint_adapt -m +experiment=s19_test_gnm
