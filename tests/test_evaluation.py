@@ -120,12 +120,31 @@ def test_oracle_scores_high_and_straight_low(town):
     assert 0.0 <= straight["in_lane"] <= 1.0
 
 
+def test_policy_speed_is_the_median_step_and_a_one_off_first_call_does_not_hide_it():
+    import time
+
+    from vint_adapt.evaluation.runner import StraightPolicy
+
+    class SlowFirstCall(StraightPolicy):  # as a traced stepper: its first call builds the graph
+        calls = 0
+
+        def plan(self, env, obs):
+            SlowFirstCall.calls += 1
+            time.sleep(0.5 if SlowFirstCall.calls == 1 else 0.002)
+            return super().plan(env, obs)
+
+    summary = evaluate("target", SlowFirstCall(spacing=2.0), EvalConfig(episodes=1, seed=3, **SHORT))
+    assert SlowFirstCall.calls == summary["steps"] >= 10
+    assert 2.0 <= summary["policy_ms"] < 50.0, summary["policy_ms"]  # the per-step speed
+    assert summary["policy_ms_mean"] >= summary["policy_ms"] + 400.0 / summary["steps"]  # the mean carries the 0.5 s
+
+
 def test_evaluation_is_deterministic_for_a_seed(tmp_path):
     from vint_adapt.model.vint import ViNT
     from vint_adapt.training.build import build_goal_encoder, save_model
 
     settings = EvalConfig(episodes=2, seed=7, **SHORT)
-    volatile = ("wall_s", "policy_ms")
+    volatile = ("wall_s", "policy_ms", "policy_ms_mean")
     runs = [evaluate("target", "oracle", settings, tmp_path / f"oracle{k}") for k in range(2)]
     for key in AGGREGATES:
         assert runs[0][key] == runs[1][key], key

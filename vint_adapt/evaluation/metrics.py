@@ -154,7 +154,7 @@ class EpisodeResult:
     steps: int  # policy steps
     sim_time: float  # [s]
     wall_s: float  # wall-clock seconds of the episode
-    policy_ms: float  # mean wall ms per policy call (model forward, oracle lookup, ...)
+    policy_ms: float  # median wall ms per policy call (model forward, oracle lookup, ...)
     lane_kept: int  # 1 if the car centre never left the route lane (the paper's per-trajectory in-lane)
     lane: dict = dataclasses.field(default_factory=dict)  # lane_statistics(): LANE_KEYS columns of the CSV
 

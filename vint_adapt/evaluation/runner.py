@@ -51,7 +51,9 @@ lane figures         :data:`~vint_adapt.evaluation.metrics.LANE_KEYS`: signed / 
                      ``straight_steady_offset``: the mean over episodes of |an episode's mean offset on
                      straights| (m), the offset a policy holds whichever side it is on
 ``steps``            total policy steps; ``steps_per_s`` policy steps per wall second (sim + policy +
-                     controller); ``policy_ms`` mean ms per policy call; ``wall_s`` episode loop seconds
+                     controller); ``policy_ms`` median ms per policy call over every step (the control-step
+                     speed, as a benchmark states it), ``policy_ms_mean`` their mean (with the first call's
+                     one-off TorchScript tracing); ``wall_s`` episode loop seconds
 ``settings``         the evaluation settings used; ``files`` the written files (name -> path)
 =================== =====================================================================================
 """
@@ -85,7 +87,7 @@ SUMMARY_KEYS = (
     "max_steps", "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate",
     "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
     *LANE_KEYS, "steps",
-    "steps_per_s", "policy_ms", "wall_s", "settings", "files",
+    "steps_per_s", "policy_ms", "policy_ms_mean", "wall_s", "settings", "files",
 )
 DATA_FPS = 4.0  # the collected datasets' frame rate: metric_waypoint_spacing = cruise_speed / DATA_FPS
 SIM_HZ = 20
@@ -307,6 +309,7 @@ class EpisodeTrace:
     arrived: bool
     lane: dict = field(default_factory=dict)  # LaneSamples.arrays(): the per-simulation-step lane state
     frames: list = field(default_factory=list)  # first episode: (obs uint8 [H, W, 3], waypoints [H, 2] or None)
+    policy_ms: list = field(default_factory=list)  # wall ms of each policy call
 
 
 def run_episode(env: Any, policy: Policy, controller: WaypointController, settings: EvalConfig, index: int,
@@ -322,11 +325,12 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
     path = [np.asarray(info["position"], dtype=np.float64)]
     frames: list = []
     failure, failure_progress, failure_position = "", None, None
-    policy_time, steps, arrived = 0.0, 0, False
+    policy_ms: list[float] = []
+    steps, arrived = 0, False
     for _ in range(settings.max_steps):
         t0 = time.perf_counter()
         waypoints = policy.plan(env, obs)
-        policy_time += time.perf_counter() - t0
+        policy_ms.append(1000.0 * (time.perf_counter() - t0))
         if record_frames:
             frames.append((obs, None if waypoints is None else np.asarray(waypoints)[:, :2].copy()))
         position, yaw = env.ego_pose()
@@ -360,11 +364,12 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
         progress=float(np.clip(progress_m / length, 0.0, 1.0)), progress_m=progress_m,
         failure_progress_m=progress_m if failure_progress is None else failure_progress, steps=steps,
         sim_time=float(info["time"]),
-        wall_s=time.perf_counter() - start, policy_ms=1000.0 * policy_time / max(steps, 1),
+        wall_s=time.perf_counter() - start, policy_ms=float(np.median(policy_ms)) if policy_ms else float("nan"),
         lane_kept=int(bool(lane["centre_in"].all())), lane=recorder.lane.statistics(),
     )
     trace = EpisodeTrace(route=env.route_polyline(), path=np.stack(path), failure=result.failure if failure else "",
-                         failure_position=failure_position, arrived=arrived, frames=frames, lane=lane)
+                         failure_position=failure_position, arrived=arrived, frames=frames, lane=lane,
+                         policy_ms=policy_ms)
     return result, trace
 
 
@@ -424,7 +429,7 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
         **metrics.compute(), **pooled_lane_statistics(traces),
         "policy_figures": policy.figures(results),
         "steps": steps, "steps_per_s": steps / wall if wall > 0 else float("nan"),
-        "policy_ms": float(sum(r.policy_ms * r.steps for r in results) / max(steps, 1)), "wall_s": wall,
+        **_policy_speed([ms for trace in traces for ms in trace.policy_ms]), "wall_s": wall,
         "settings": settings.to_dict(), "files": {},
     }
     if out_dir is not None:
@@ -446,6 +451,13 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
         summary["files"] = files
         write_json(out / "summary.json", summary)
     return summary
+
+
+def _policy_speed(step_ms: list[float]) -> dict[str, float]:
+    """``policy_ms`` (median ms per policy call) and ``policy_ms_mean`` over every step of an evaluation."""
+    if not step_ms:
+        return {"policy_ms": float("nan"), "policy_ms_mean": float("nan")}
+    return {"policy_ms": float(np.median(step_ms)), "policy_ms_mean": float(np.mean(step_ms))}
 
 
 def pooled_lane_statistics(traces: list[EpisodeTrace]) -> dict[str, float]:
@@ -568,7 +580,8 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
              f"{summary['episodes']} episodes): success {summary['success']:.3f}, in-lane {summary['in_lane']:.3f}, "
              f"collisions {summary['collision_rate']:.2f}, off-road {summary['offroad_rate']:.2f}, "
              f"time-outs {summary['timeout_rate']:.2f}, arrived {summary['arrival_rate']:.2f}, "
-             f"{summary['steps_per_s']:.1f} steps/s{_figures_note(summary['policy_figures'])} -> {out_dir}")
+             f"{summary['steps_per_s']:.1f} steps/s, policy step {summary['policy_ms']:.1f} ms (median)"
+             f"{_figures_note(summary['policy_figures'])} -> {out_dir}")
     if "rollout_png" in summary.get("files", {}):
         log.info(f"rollout picture: {summary['files']['rollout_png']}")
     return summary
