@@ -76,6 +76,18 @@ def test_the_bright_family_shows_the_contrast_the_first_family_lacks():
     assert load_town_config("bright:3") == bright[3] != first[3]
 
 
+def test_the_tinted_family_shows_colour_casts_and_yellow_edges():
+    import colorsys
+
+    tinted = [generated_town(i, "tinted") for i in range(40)]
+    hues = [colorsys.rgb_to_hsv(*(c / 255 for c in t.offroad_color))[0] for t in tinted]
+    assert np.histogram(hues, bins=6, range=(0, 1))[0].min() >= 2  # casts of every hue, not one palette
+    yellow = [t for t in tinted if t.lane_line_color[2] < 0.6 * t.lane_line_color[0]]
+    assert 10 <= len(yellow) <= 30  # painted edges in about half the towns
+    assert not any(generated_town(i).lane_line_color[2] < 0.6 * generated_town(i).lane_line_color[0]
+                   for i in range(40))  # which the first family never has
+
+
 def test_names_and_ranges():
     assert parse_generated("generated:2-5") == ("generated", range(2, 6))
     assert parse_generated("bright:9") == ("bright", range(9, 10))

@@ -11,8 +11,11 @@ grass, dirt, sand, gravel and moss, all at most :data:`MAX_GROUND_BRIGHTNESS` br
 road is at most +84 darker than its ground. ``bright`` (session 19): pale sand, limestone, pale grass, salt and
 light-dirt grounds (143-208 bright in towns 0-39) under dark roads (asphalt, brown, tar), +50 to +175 darker
 than their ground: the contrast of the held-out family (+140), which the first family never shows and under
-which the shipped backbone lost its lane (results/README.md, session 18). The families share every other draw.
-``bright:0-39`` names forty of the second family.
+which the shipped backbone lost its lane (results/README.md, session 18). ``tinted`` (session 19): grounds and
+roads of any hue, lightly to moderately saturated (grounds 0.3-0.95 in value, roads 0.1-0.45), and edge lines
+of saturated yellow paint in half of its towns (white-ish in the others): colour casts and painted edges, which
+neither family above shows. The families share every other draw. ``bright:0-39`` names forty of the second
+family, ``tinted:0-39`` of the third.
 
 **The held-out rule.** The target / val / test family's look is blue-grey asphalt on snow-white, blue-tinted
 ground. No generated town comes near it: every generated road colour is at least :data:`MIN_ROAD_DISTANCE` and
@@ -73,6 +76,9 @@ ROADS = {
     "concrete": ((0.08, 0.16), (0.02, 0.12), (0.5, 0.72)),
     "brown": ((0.04, 0.1), (0.15, 0.35), (0.25, 0.45)),
 }
+# the `tinted` family's palettes: any hue, lightly to moderately saturated, dark to pale grounds and dark roads
+TINTED_GROUNDS = {"tinted": ((0.0, 1.0), (0.05, 0.35), (0.3, 0.95))}
+TINTED_ROADS = {"tinted": ((0.0, 1.0), (0.05, 0.3), (0.1, 0.45))}
 # the `bright` family's roads: the dark part of ROADS, and tar
 DARK_ROADS = {
     "asphalt": ROADS["asphalt"],
@@ -100,11 +106,13 @@ class Family:
     grounds: dict
     roads: dict
     max_ground_brightness: float = 255.0
+    yellow_edges: float = 0.0  # probability that the edge lines are saturated yellow paint (else white-ish)
 
 
 FAMILIES = {family.prefix: family for family in (
     Family("generated", 0x5EED_70E4, GROUNDS, ROADS, MAX_GROUND_BRIGHTNESS),
     Family("bright", 0xB416_70E4, BRIGHT_GROUNDS, DARK_ROADS),
+    Family("tinted", 0x7147_70E4, TINTED_GROUNDS, TINTED_ROADS, yellow_edges=0.5),
 )}
 PREFIX = "generated"  # the default family: the shipped backbone's source towns
 
@@ -121,7 +129,10 @@ def _draw(rng: np.random.Generator, index: int, family: Family) -> TownConfig:
     ground = family.grounds[list(family.grounds)[rng.integers(len(family.grounds))]]
     road = family.roads[list(family.roads)[rng.integers(len(family.roads))]]
     marking_hue = rng.choice([0.0, 0.14])  # white-ish or yellow-ish paint
-    edge = _hsv(rng, (0.1, 0.16), (0.0, 0.15), (0.85, 1.0))
+    if family.yellow_edges and rng.random() < family.yellow_edges:  # no draw for the families without
+        edge = _hsv(rng, (0.11, 0.16), (0.5, 0.9), (0.85, 1.0))
+    else:
+        edge = _hsv(rng, (0.1, 0.16), (0.0, 0.15), (0.85, 1.0))
     centre = edge if rng.random() < 0.5 else _hsv(rng, (marking_hue - 0.02, marking_hue + 0.02),
                                                    (0.0, 0.8) if marking_hue else (0.0, 0.1), (0.85, 1.0))
     lane_width = float(rng.uniform(3.0, 4.3))

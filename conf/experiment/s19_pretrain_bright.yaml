@@ -1,0 +1,15 @@
+# @package _global_
+# Session 19 (issue 18): look-robust continued pretraining, first stage: the shipped backbone trained on the
+# generated and bright families (task=pretrain_bright). ~50 min on one core of the 2-core CPU; resume with
+# task.resume=auto. Its model.pt is the start of s19_pretrain_tinted.
+#   python -m vint_adapt -m +experiment=s19_pretrain_bright
+defaults:
+  - override /task: pretrain_bright
+logger:
+  wandb: false
+trainer:
+  enable_progress_bar: false
+hydra:
+  sweep:
+    dir: outputs/s19
+    subdir: pretrain_bright
