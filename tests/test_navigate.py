@@ -42,6 +42,27 @@ def _navigate(workspace: Path, folder: Path, *overrides: str) -> dict:
     return json.loads((folder / "summary.json").read_text())["evaluation"]
 
 
+def test_localisation_is_scored_in_metres_so_spurious_shortcuts_do_not_count(val_map: Path) -> None:
+    """A map whose distance head links every node to every other puts any node one hop from the truth; the
+    figure measures the localised node's recorded pose against the truly nearest one's instead."""
+    from vint_adapt.navigation.topomap import SHORTCUT, load_topomap, node_spacing_m
+
+    topomap = load_topomap(val_map)
+    spacing = node_spacing_m(topomap)
+    assert 8.0 <= spacing <= 30.0  # a node every 8 frames at a cruise of 1-3.5 m a frame
+    xy = topomap.pose[:, :2]
+    far = [(a, b) for a in range(len(topomap)) for b in range(len(topomap))
+           if np.linalg.norm(xy[a] - xy[b]) > 4 * spacing]
+    assert far
+    a, b = far[0]
+    dense = topomap.graph()
+    dense.add_edge(a, b, weight=1.0, kind=SHORTCUT)
+    import networkx as nx
+
+    assert nx.shortest_path_length(dense.to_undirected(), a, b) == 1  # "within 2 hops" by the old measure
+    assert np.linalg.norm(xy[a] - xy[b]) > 2 * spacing  # not within 2 node spacings
+
+
 def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backbone: Path, val_map: Path,
                                                       tmp_path: Path) -> None:
     model = f"checkpoint={tiny_backbone}"
@@ -52,6 +73,7 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     figures = oracle["policy_figures"]
     assert oracle["episodes"] == 2 and oracle["policy"] == "navigate (graph, oracle localisation)"
     assert figures["steps"] == 32 and figures["localized_within_2_nodes"] == 1.0
+    assert figures["localization_error_m"] == 0.0
     assert figures["goal_node_correct"] == 1.0 and figures["goal_node_error_m"] >= 0.0
     assert 0.0 <= figures["spl"] <= oracle["arrival_rate"] + 1e-9
 
@@ -64,6 +86,7 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     picture = Image.open(learned["files"]["navigation_png"])  # the map, the driven path, the localisation trace
     assert picture.width > 400 and len(set(picture.convert("RGB").getdata())) > 10
     assert 0.0 <= learned["policy_figures"]["localized_within_2_nodes"] <= 1.0
+    assert learned["policy_figures"]["localization_error_m"] >= 0.0
     assert learned["policy_figures"]["localize_ms"] > 0
 
     # the official single-path deployment: a chain along each route (>= 120 m: a node every 16 m and the end)

@@ -33,7 +33,7 @@ from vint_adapt.config import GraphDistance, NavigationMode
 from vint_adapt.evaluation.goals import render_goal_frame
 from vint_adapt.evaluation.runner import ModelPolicy
 from vint_adapt.navigation.localize import Localizer, next_subgoal, plan
-from vint_adapt.navigation.topomap import TopoMap
+from vint_adapt.navigation.topomap import TopoMap, node_spacing_m
 
 LOCALIZERS = tuple(GraphDistance)  # graph.localize
 NAVIGATION_MODES = tuple(NavigationMode)  # graph.mode
@@ -119,7 +119,8 @@ class NavigationPolicy(ModelPolicy):
                               "goal_node_error_m": float(np.linalg.norm(self.topomap.pose[self.goal_node, :2]
                                                                         - np.asarray(end_world)[:2])),
                               "route_length": float(env.route.length), "positions": [np.asarray(position)[:2]],
-                              "node": [], "true_node": [], "subgoal": [], "path_nodes": [], "localize_ms": []})
+                              "node": [], "true_node": [], "node_error_m": [], "subgoal": [], "path_nodes": [],
+                              "localize_ms": [], "node_spacing_m": node_spacing_m(self.topomap)})
 
     def _goal_node_from_image(self) -> int:
         """The node the distance head finds nearest before the goal image."""
@@ -152,6 +153,8 @@ class NavigationPolicy(ModelPolicy):
         subgoal = next_subgoal(self.path, distance, self.close_threshold)
         trace["node"].append(self.last_node)
         trace["true_node"].append(nearest_node(self.topomap, position, yaw))
+        xy = self.topomap.pose[:, :2]  # this episode's map (route mode makes one per episode)
+        trace["node_error_m"].append(float(np.linalg.norm(xy[trace["node"][-1]] - xy[trace["true_node"][-1]])))
         trace["subgoal"].append(subgoal)
         trace["path_nodes"].append(len(self.path))
         if subgoal == self.goal_node:  # the last hop: the goal image itself
@@ -183,12 +186,11 @@ class NavigationPolicy(ModelPolicy):
 
     # -- measurement -----------------------------------------------------------------------------------------
     def figures(self, results: list[Any]) -> dict[str, Any]:
-        """Localisation and path figures of the evaluated episodes: the localised node within 2 hops of the truly
-        nearest one (share of steps; between localisations, the last localised node), the goal node (the share of episodes where it is the node truly nearest to
-        the goal, and its distance from the goal), the localisation time, and the SPL (arrived x route length /
-        max(route length, distance driven))."""
-        import networkx as nx
-
+        """Localisation and path figures of the evaluated episodes: the localised node within 2 node spacings
+        (:func:`node_spacing_m`) of the truly nearest one (share of steps; between localisations, the last
+        localised node) and the median distance between the two, the goal node (the share of episodes where it
+        is the node truly nearest to the goal, and its distance from the goal), the localisation time, and the
+        SPL (arrived x route length / max(route length, distance driven))."""
         arrived = [r.arrived for r in results]
         out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "nodes": len(self.topomap),
                                "localize_every": self.localize_every}
@@ -202,13 +204,16 @@ class NavigationPolicy(ModelPolicy):
         if self.mode != "direct":
             out["goal_node_error_m"] = float(np.mean([e["goal_node_error_m"] for e in self.episodes]))
             out["goal_node_correct"] = float(np.mean([e["goal_node"] == e["true_goal_node"] for e in self.episodes]))
-            hops = self.localizer.hops
-            misses = [nx.shortest_path_length(hops, n, t) if nx.has_path(hops, n, t) else np.inf
-                      for e in self.episodes for n, t in zip(e["node"], e["true_node"])]
+            # measured in metres on the recorded poses, not in hops of the map: a map whose distance head adds
+            # spurious shortcuts puts every node a hop or two from every other, which would count as localised
+            errors = np.array([m for e in self.episodes for m in e["node_error_m"]])
+            limits = np.array([2 * e["node_spacing_m"] + 1e-6 for e in self.episodes for _ in e["node_error_m"]])
             ms = [m for e in self.episodes for m in e["localize_ms"]]
-            out.update(localized_within_2_nodes=float(np.mean(np.asarray(misses) <= 2)) if misses else float("nan"),
+            within = errors <= limits
+            out.update(localized_within_2_nodes=float(within.mean()) if len(errors) else float("nan"),
+                       localization_error_m=float(np.median(errors)) if len(errors) else float("nan"),
                        localize_ms=float(np.median(ms)) if ms else float("nan"),
-                       steps=len(misses), localizations=len(ms))
+                       steps=len(errors), localizations=len(ms))
         return out
 
     def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:

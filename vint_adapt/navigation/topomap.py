@@ -74,6 +74,14 @@ class TopoMap:
         return counts
 
 
+def node_spacing_m(topomap: TopoMap) -> float:
+    """The map's node spacing in metres: the median length of its traversal edges between recorded poses (nan
+    for a map without any)."""
+    xy = topomap.pose[:, :2]
+    lengths = [np.linalg.norm(xy[b] - xy[a]) for a, b, _, kind in topomap.edges if kind == TRAVERSAL]
+    return float(np.median(lengths)) if lengths else float("nan")
+
+
 def node_frames(trajectory: Trajectory, node_every: int, context_size: int) -> np.ndarray:
     """Frame indices of a traversal's nodes: every ``node_every``-th frame that has a full context behind it."""
     return np.arange(context_size, len(trajectory), node_every)
