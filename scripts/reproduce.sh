@@ -138,3 +138,11 @@ GNM="backbone.arch=gnm backbone.obs_encoding_size=1024 backbone.checkpoint=outpu
 
 # session 19 (issue 20): the GNM GPS rows in the test town (1 and 4 target trajectories, seeds 0-2)
 "$PY" -m vint_adapt -m +experiment=s19_test_gnm
+"$PY" -m vint_adapt.results outputs/s19/test_gnm --out results/table_session19.csv
+# session 19 (issue 18): look-robust continued pretraining, two stages, and the first stage's val rows against the
+# shipped backbone (probe, zero-shot, routing, GPS, images; results/table_session19_val.csv with the GNM val rows)
+"$PY" -m vint_adapt -m +experiment=s19_pretrain_bright
+"$PY" -m vint_adapt -m +experiment=s19_pretrain_tinted
+bash results/session19/val_rows.sh
+# session 19 (issue 19): navigation on val with the session-17 image model
+bash results/session19/nav_val.sh
