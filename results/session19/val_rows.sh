@@ -34,4 +34,9 @@ GNM="backbone.arch=gnm backbone.obs_encoding_size=1024 backbone.checkpoint=outpu
   hydra.run.dir=outputs/s19/val/gnm_cfe_h0.06_s0
 "$PY" -m vint_adapt +study=s8_adapt seed=0 data.hours=0.06 $IMAGE $GNM \
   hydra.run.dir=outputs/s19/val/gnm_image_finetune_act1-4_h0.06_s0
+TINTED=outputs/s19/pretrain_tinted/model.pt  # the second stage (s19_pretrain_tinted)
+"$PY" -m vint_adapt.evaluation.offset_probe $TINTED --town val --points 40 --labels tinted3k \
+  --out outputs/s19/probe_val_tinted.json
+"$PY" -m vint_adapt task=evaluate checkpoint=$TINTED env=val eval.episodes=20 logger.wandb=false \
+  hydra.run.dir=outputs/s19/val/zero_shot_tinted3k
 "$PY" -m vint_adapt.results outputs/s19/val outputs/s18/val/gnm_gfe_h0.06_s0 --out results/table_session19_val.csv
