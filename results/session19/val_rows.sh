@@ -39,4 +39,8 @@ TINTED=outputs/s19/pretrain_tinted/model.pt  # the second stage (s19_pretrain_ti
   --out outputs/s19/probe_val_tinted.json
 "$PY" -m vint_adapt task=evaluate checkpoint=$TINTED env=val eval.episodes=20 logger.wandb=false \
   hydra.run.dir=outputs/s19/val/zero_shot_tinted3k
+for task in command_frozen_encoder gps_frozen_encoder; do
+  "$PY" -m vint_adapt +study=s8_adapt seed=0 task=$task data.hours=0.06 backbone.checkpoint=$TINTED \
+    hydra.run.dir=outputs/s19/val/tinted3k_${task}_h0.06_s0
+done
 "$PY" -m vint_adapt.results outputs/s19/val outputs/s18/val/gnm_gfe_h0.06_s0 --out results/table_session19_val.csv
