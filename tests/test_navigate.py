@@ -45,22 +45,35 @@ def _navigate(workspace: Path, folder: Path, *overrides: str) -> dict:
 def test_localisation_is_scored_in_metres_so_spurious_shortcuts_do_not_count(val_map: Path) -> None:
     """A map whose distance head links every node to every other puts any node one hop from the truth; the
     figure measures the localised node's recorded pose against the truly nearest one's instead."""
+    from types import SimpleNamespace
+
+    import networkx as nx
+
+    from vint_adapt.navigation.navigate import NavigationPolicy
     from vint_adapt.navigation.topomap import SHORTCUT, load_topomap, node_spacing_m
 
     topomap = load_topomap(val_map)
     spacing = node_spacing_m(topomap)
     assert 8.0 <= spacing <= 30.0  # a node every 8 frames at a cruise of 1-3.5 m a frame
     xy = topomap.pose[:, :2]
-    far = [(a, b) for a in range(len(topomap)) for b in range(len(topomap))
-           if np.linalg.norm(xy[a] - xy[b]) > 4 * spacing]
-    assert far
-    a, b = far[0]
-    dense = topomap.graph()
-    dense.add_edge(a, b, weight=1.0, kind=SHORTCUT)
-    import networkx as nx
-
-    assert nx.shortest_path_length(dense.to_undirected(), a, b) == 1  # "within 2 hops" by the old measure
-    assert np.linalg.norm(xy[a] - xy[b]) > 2 * spacing  # not within 2 node spacings
+    pairs = [(a, b) for a in range(len(topomap)) for b in range(len(topomap))]
+    near = [(a, b) for a, b in pairs if 0 < np.linalg.norm(xy[a] - xy[b]) <= 2 * spacing][:3]
+    far = [(a, b) for a, b in pairs if np.linalg.norm(xy[a] - xy[b]) > 4 * spacing][:5]
+    assert len(near) == 3 and len(far) == 5
+    for a, b in far:  # spurious shortcuts: each far node one hop from the true one
+        topomap.edges.append((a, b, 1.0, SHORTCUT))
+    assert all(nx.shortest_path_length(topomap.graph().to_undirected(), a, b) == 1 for a, b in far)
+    steps = near + far  # (localised node, truly nearest node) per step
+    errors = [float(np.linalg.norm(xy[a] - xy[b])) for a, b in steps]
+    episode = {"goal_node": 0, "true_goal_node": 0, "goal_node_error_m": 0.0, "route_length": 100.0,
+               "positions": [np.zeros(2), np.ones(2)], "node": [a for a, _ in steps], "true_node": [b for _, b in steps],
+               "node_error_m": errors, "node_spacing_m": spacing, "localize_ms": [1.0]}
+    navigator = SimpleNamespace(mode="graph", localize_with="model", topomap=topomap, localize_every=1,
+                                episodes=[episode])
+    figures = NavigationPolicy.figures(navigator, [SimpleNamespace(arrived=0)])
+    assert figures["localized_within_2_nodes"] == pytest.approx(3 / 8)  # the far ones do not count
+    assert figures["localization_error_m"] == pytest.approx(float(np.median(errors)))
+    assert figures["steps"] == 8
 
 
 def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backbone: Path, val_map: Path,
