@@ -76,15 +76,15 @@ ROADS = {
     "concrete": ((0.08, 0.16), (0.02, 0.12), (0.5, 0.72)),
     "brown": ((0.04, 0.1), (0.15, 0.35), (0.25, 0.45)),
 }
-# the `tinted` family's palettes: any hue, lightly to moderately saturated, dark to pale grounds and dark roads
-TINTED_GROUNDS = {"tinted": ((0.0, 1.0), (0.05, 0.35), (0.3, 0.95))}
-TINTED_ROADS = {"tinted": ((0.0, 1.0), (0.05, 0.3), (0.1, 0.45))}
 # the `bright` family's roads: the dark part of ROADS, and tar
 DARK_ROADS = {
     "asphalt": ROADS["asphalt"],
     "brown": ROADS["brown"],
     "tar": ((0.0, 1.0), (0.0, 0.1), (0.08, 0.22)),
 }
+# the `tinted` family's palettes: any hue, lightly to moderately saturated, dark to pale grounds and dark roads
+TINTED_GROUNDS = {"tinted": ((0.0, 1.0), (0.05, 0.35), (0.3, 0.95))}
+TINTED_ROADS = {"tinted": ((0.0, 1.0), (0.05, 0.3), (0.1, 0.45))}
 
 
 def brightness(color: Color) -> float:
@@ -99,7 +99,8 @@ def rgb_distance(a: Color, b: Color) -> float:
 
 @dataclass(frozen=True)
 class Family:
-    """One generator of source towns: its name prefix, seed, ground palette and brightest allowed ground."""
+    """One generator of source towns: its name prefix, seed, ground and road palettes, brightest allowed ground
+    and how often its edge lines are painted yellow."""
 
     prefix: str
     seed: int  # change it only to make a new family of towns

@@ -108,8 +108,8 @@ class TownConfig:
 
 
 def load_town_config(name_or_path: str | Path) -> TownConfig:
-    """Load a town config by name (``conf/env/<name>.yaml``; ``generated:<i>`` or ``bright:<i>`` is source town
-    ``i`` of a generated family, :mod:`vint_adapt.sim.town_generator`) or from a YAML file path."""
+    """Load a town config by name (``conf/env/<name>.yaml``; ``<family>:<i>``, e.g. ``generated:3``, is source
+    town ``i`` of a generated family, :mod:`vint_adapt.sim.town_generator`) or from a YAML file path."""
     import yaml
 
     from vint_adapt.sim.town_generator import generated_town, parse_generated
