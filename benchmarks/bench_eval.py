@@ -1,5 +1,7 @@
 """Benchmark closed-loop evaluation: policy steps per second (sim + goal + policy + 20 Hz controller; the
-episode reset untimed).
+episode reset untimed), and each variant's policy call alone inside that loop (the figure an evaluation reports
+as ``policy_ms``: the simulator runs between calls, so it is slower than the model-only step of
+``bench_model.py``, whose weights stay in cache).
 
 Usage: ``python benchmarks/bench_eval.py [--town test] [--steps 40] [--repeats 5] [--out results.json]``
 
@@ -22,7 +24,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
@@ -48,14 +52,17 @@ from vint_adapt.training.build import build_goal_encoder  # noqa: E402
 
 
 def make_runner(town: str, policy, steps: int, seed: int = 1000):
-    """(reset, run): ``reset`` starts the same episode again (untimed: a per-episode cost, e.g. a route
-    chain recorded); ``run`` drives ``steps`` policy steps of it."""
+    """(reset, run, policy_ms): ``reset`` starts the same episode again (untimed: a per-episode cost, e.g. a
+    route chain recorded); ``run`` drives ``steps`` policy steps of it; ``policy_ms`` collects the wall ms of
+    every ``policy.plan`` call, timed as the evaluation times its ``policy_ms`` (the simulator runs between
+    calls, so the model's weights are no longer in cache: a closed loop's step, not a model-only one)."""
     config = load_town_config(town)
     settings = EvalConfig(route_length=400.0, stop_on_failure=False, pictures=False)
     env = make_env(config, settings)
     controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings)
     route = episode_route(env.town, seed, settings.route_length)
     state = {}
+    policy_ms: list[float] = []
 
     def reset() -> None:
         state["obs"], _ = env.reset(seed=seed, options={"route": route})
@@ -66,10 +73,13 @@ def make_runner(town: str, policy, steps: int, seed: int = 1000):
         obs = state["obs"]
         for _ in range(steps):
             position, yaw = env.ego_pose()
-            controller.set_waypoints(policy.plan(env, obs), position, yaw)
+            started = time.perf_counter()
+            waypoints = policy.plan(env, obs)
+            policy_ms.append(1000.0 * (time.perf_counter() - started))
+            controller.set_waypoints(waypoints, position, yaw)
             obs, *_ = env.drive(controller)
 
-    return reset, run
+    return reset, run, policy_ms
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -97,22 +107,25 @@ def main(argv: list[str] | None = None) -> dict:
            for radius, every in ((4, 1), (8, 1), (4, 2), (4, 4))},
     }
     runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
-    fns = {name: run for name, (_, run) in runners.items()}
+    fns = {name: run for name, (_, run, _) in runners.items()}
     # settle=1: an untimed call of the same variant first, so its weights are warm in memory as in an evaluation
     timings = interleaved_medians(fns, repeats=args.repeats, warmup=1, settle=1,
-                                  prepare={name: reset for name, (reset, _) in runners.items()})
+                                  prepare={name: reset for name, (reset, _, _) in runners.items()})
     results = {
         "machine": {"device": device_name(torch.device("cpu")), "torch": torch.__version__,
                     "threads": torch.get_num_threads(), "load_average": load_average()},
         "town": args.town, "steps_per_repeat": args.steps, "repeats": args.repeats,
         "steps_per_s": {name: args.steps / t["median_s"] for name, t in timings.items()},
         "ms_per_step": {name: 1000 * t["median_s"] / args.steps for name, t in timings.items()},
+        # median over every call, the first (TorchScript tracing) and the untimed settling runs included
+        "policy_ms_in_loop": {name: statistics.median(ms) for name, (_, _, ms) in runners.items()},
         "timings": timings,
     }
     print(f"closed-loop evaluation, town {args.town}, {args.steps} policy steps x {args.repeats} repeats "
           f"(median), {results['machine']['device']}, load {results['machine']['load_average']}")
     for name in fns:
-        print(f"  {name:22s} {results['steps_per_s'][name]:8.1f} steps/s  {results['ms_per_step'][name]:8.1f} ms/step")
+        print(f"  {name:22s} {results['steps_per_s'][name]:8.1f} steps/s  {results['ms_per_step'][name]:8.1f} ms/step"
+              f"  policy call {results['policy_ms_in_loop'][name]:6.1f} ms (median)")
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(results, indent=2))

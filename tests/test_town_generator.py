@@ -38,10 +38,13 @@ def test_forty_towns_have_distinct_layouts_and_looks_and_all_drive():
         assert town.route_length(town.random_route(rng, min_length=150.0)) >= 150.0
 
 
-def test_the_first_family_is_the_shipped_backbones_source_towns():
-    # the shipped backbone's record names generated:0-39; a change here would silently change its source data
+def test_the_shipped_backbones_source_towns_stay_as_they_were():
+    # the shipped backbone's record names generated:0-39 and bright:0-39; a change here would silently change
+    # its source data
     assert [generated_town(i).fingerprint() for i in (0, 1, 7, 39)] == ["6e95e016", "f764090f", "b9a8f623", "eb0cdc1d"]
     assert generated_town(7, "generated") == generated_town(7)
+    assert ([generated_town(i, "bright").fingerprint() for i in (0, 1, 7, 39)]
+            == ["88ac6a79", "31484de0", "80091050", "1cf9ab9d"])
 
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))
