@@ -12,6 +12,8 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   pose, stepped with the feature-cache policy (:class:`vint_adapt.inference.ViNTPolicy`);
 * ``vint_image_plain``: the same model, plain ``model(obs_img, goal)`` on a frame queue (batch 1, no_grad);
 * ``vint_position_cached``: the full ViNT with the GPS adapter and position goals (cached stepper);
+  ``vint_position_cached_bf16`` the same with the Transformer and heads in bf16 (half the weight bytes read
+  per call; outputs move by ~1e-3);
 * ``navigate_r4`` / ``navigate_r8``: the image-goal ViNT navigating a map (:mod:`vint_adapt.navigation.navigate`,
   a chain of route images, ``graph.mode=route``): each step localises among the nodes within 4 / 8 hops (9 / 17
   candidates, one batched forward that also gives the waypoints towards the subgoal), plans and drives;
@@ -44,6 +46,7 @@ from vint_adapt.evaluation.runner import (  # noqa: E402
     episode_route,
     make_env,
 )
+from vint_adapt.inference import ViNTPolicy  # noqa: E402
 from vint_adapt.model.vint import ViNT  # noqa: E402
 from vint_adapt.navigation.navigate import NavigationPolicy, empty_map  # noqa: E402
 from vint_adapt.registry import get_task  # noqa: E402
@@ -82,6 +85,12 @@ def make_runner(town: str, policy, steps: int, seed: int = 1000):
     return reset, run, policy_ms
 
 
+def _with_stepper(policy: ModelPolicy, stepper: ViNTPolicy) -> ModelPolicy:
+    """``policy`` stepping ``stepper`` instead of its default one (a variant's inference setting)."""
+    policy.stepper = stepper
+    return policy
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--town", default="test")
@@ -101,6 +110,9 @@ def main(argv: list[str] | None = None) -> dict:
         "vint_image_cached": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed),
         "vint_image_plain": ModelPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, cache=False),
         "vint_position_cached": ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
+        "vint_position_cached_bf16": _with_stepper(
+            ModelPolicy(gps_model, get_task("position")(), normalizer, config.cruise_speed),
+            ViNTPolicy(gps_model, decoder_dtype=torch.bfloat16)),
         **{f"navigate_r{radius}" + (f"_every{every}" if every > 1 else ""):
            NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
                             mode="route", radius=radius, localize_every=every)
@@ -124,7 +136,7 @@ def main(argv: list[str] | None = None) -> dict:
     print(f"closed-loop evaluation, town {args.town}, {args.steps} policy steps x {args.repeats} repeats "
           f"(median), {results['machine']['device']}, load {results['machine']['load_average']}")
     for name in fns:
-        print(f"  {name:22s} {results['steps_per_s'][name]:8.1f} steps/s  {results['ms_per_step'][name]:8.1f} ms/step"
+        print(f"  {name:26s} {results['steps_per_s'][name]:8.1f} steps/s  {results['ms_per_step'][name]:8.1f} ms/step"
               f"  policy call {results['policy_ms_in_loop'][name]:6.1f} ms (median)")
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)

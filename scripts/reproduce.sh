@@ -7,6 +7,9 @@
 # cruise pace, the evaluation after training in the test town, no warmup steps before session 5, pretraining on
 # the three hand-made source towns), so re-running their experiments gives today's numbers, not the committed ones
 # (results/table.csv names the folders those sessions wrote, some laid out otherwise).
+# Sessions 14-19 adapted the then-shipped backbone vint_adapt/weights/vint_source40.pt (session 14's task=pretrain;
+# restore it with `git show 95c4123:vint_adapt/weights/vint_source40.pt`); since session 20 the default is
+# vint_source80 (the s19_pretrain_bright model), so their blocks re-run on it unless given backbone.checkpoint=.
 #   2-5. pretrain a ViNT (0.2 h per source town, 6 epochs); adapt it on target data (0.01 / 0.02 / 0.06 h
 #        requested, whole 60 s trajectories of a 0.1 h pool), scratch on the same data, 800 AdamW steps of batch
 #        16 each (4,000 for the equal-compute rows); 50-episode evaluations in the test town.
@@ -141,8 +144,15 @@ GNM="backbone.arch=gnm backbone.obs_encoding_size=1024 backbone.checkpoint=outpu
 "$PY" -m vint_adapt.results outputs/s19/test_gnm --out results/table_session19.csv
 # session 19 (issue 18): look-robust continued pretraining, two stages, and the first stage's val rows against the
 # shipped backbone (probe, zero-shot, routing, GPS, images; results/table_session19_val.csv with the GNM val rows)
-"$PY" -m vint_adapt -m +experiment=s19_pretrain_bright
+# (both from session 19's shipped vint_source40, restored from git history; the first stage is vint_source80)
+mkdir -p outputs/s20 && git show 95c4123:vint_adapt/weights/vint_source40.pt > outputs/s20/vint_source40.pt
+"$PY" -m vint_adapt -m +experiment=s19_pretrain_bright backbone.checkpoint=outputs/s20/vint_source40.pt
 "$PY" -m vint_adapt -m +experiment=s19_pretrain_tinted
 bash results/session19/val_rows.sh
 # session 19 (issue 19): navigation on val with the session-17 image model
 bash results/session19/nav_val.sh
+
+# session 20 (issue 18): the first stage above exported as the shipped backbone (vint_adapt/weights/vint_source80,
+# python -m vint_adapt.backbones export, its record has the command), then its test rows: zero-shot (and the
+# replaced vint_source40 on the same episodes), routing, GPS and images with 4 target trajectories, seeds 0-2
+bash results/session20/test_rows.sh
