@@ -69,8 +69,11 @@ def study(tmp_path_factory) -> dict[str, tuple[str, dict[str, Any]]]:
 
 
 def _reproduced() -> list[str]:
-    """The experiments scripts/reproduce.sh runs, in its order."""
-    return re.findall(r"^\"\$PY\" -m vint_adapt -m \+experiment=(\S+)$", REPRODUCE.read_text(), flags=re.MULTILINE)
+    """The experiments scripts/reproduce.sh runs, in its order: a line running one as it is, or from another
+    starting backbone (``backbone.checkpoint=``, e.g. a file restored from git history); a line with other
+    overrides runs a variant into a folder of its own."""
+    return re.findall(r"^\"\$PY\" -m vint_adapt -m \+experiment=(\S+)(?: backbone\.checkpoint=\S+)?$",
+                      REPRODUCE.read_text(), flags=re.MULTILINE)
 
 
 def _get(job: dict[str, Any], dotted: str) -> Any:
