@@ -1,7 +1,8 @@
 # @package _global_
-# Continued pretraining for look robustness (issue 18): the shipped backbone trained on, with the same objective, on both generated families: its own 40 towns and 40
-# of the `bright` family (pale grounds under dark roads, the ground-road contrast of the held-out towns that
-# the first family never shows; vint_adapt/sim/town_generator.py), 0.125 h each, 10 h in all. 3,000 AdamW steps
+# Continued pretraining for look robustness (issue 18): the shipped backbone trained on, with the same
+# objective, on both generated families: its own 40 towns and 40 of the `bright` family (pale grounds under dark
+# roads, the ground-road contrast of the held-out towns that the first family never shows;
+# vint_adapt/sim/town_generator.py), 0.125 h each, 10 h in all. 3,000 AdamW steps
 # of 16 windows, peak lr 1e-4, cosine, short warmup. The held-out rule holds for both families, so zero-shot
 # numbers in target / val / test still measure generalisation to an unseen look. Selected on the val town by
 # the zero-shot offset probe (python -m vint_adapt.evaluation.offset_probe, docs/sweeps.md).
