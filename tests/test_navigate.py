@@ -68,8 +68,8 @@ def test_localisation_is_scored_in_metres_so_spurious_shortcuts_do_not_count(val
     episode = {"goal_node": 0, "true_goal_node": 0, "goal_node_error_m": 0.0, "route_length": 100.0,
                "positions": [np.zeros(2), np.ones(2)], "node": [a for a, _ in steps], "true_node": [b for _, b in steps],
                "node_error_m": errors, "node_spacing_m": spacing, "localize_ms": [1.0]}
-    navigator = SimpleNamespace(mode="graph", localize_with="model", topomap=topomap, localize_every=1,
-                                episodes=[episode])
+    navigator = SimpleNamespace(mode="graph", localize_with="model", tracking="window", topomap=topomap,
+                                localize_every=1, episodes=[episode])
     figures = NavigationPolicy.figures(navigator, [SimpleNamespace(arrived=0)])
     assert figures["localized_within_2_nodes"] == pytest.approx(3 / 8)  # the far ones do not count
     assert figures["localization_error_m"] == pytest.approx(float(np.median(errors)))
@@ -101,6 +101,13 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert 0.0 <= learned["policy_figures"]["localized_within_2_nodes"] <= 1.0
     assert learned["policy_figures"]["localization_error_m"] >= 0.0
     assert learned["policy_figures"]["localize_ms"] > 0
+
+    # the belief filter in the loop: the same episodes, every step localised, the figures of the window rule's
+    tracked = _navigate(workspace, tmp_path / "tracked", model, f"topomap={val_map}", "graph.tracking=belief",
+                        "graph.belief_candidates=6")
+    assert tracked["policy"] == "navigate (graph, model localisation, belief tracking)"
+    assert tracked["policy_figures"]["tracking"] == "belief" and tracked["policy_figures"]["localizations"] == 32
+    assert tracked["mean_route_length"] == pytest.approx(learned["mean_route_length"])
 
     # the official single-path deployment: a chain along each route (>= 120 m: a node every 16 m and the end)
     chain = _navigate(workspace, tmp_path / "chain", model, "graph.mode=route", "graph.localize=oracle")

@@ -132,6 +132,18 @@ def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_pa
     assert figures["steps"] > 5 and figures["median_error_m"] >= 0 and 0 <= figures["within_10m"] <= 1
     traces = json.loads((learned / "localization.json").read_text())
     assert sum(len(t["trace"]["node"]) for t in traces.values()) == figures["steps"]
+    assert figures["tracking"] == "window" and 0 <= figures["within_2_nodes"] <= 1
+    # the saved map replayed again, tracking variants side by side: the window rule's figures are the recipe's
+    from vint_adapt.navigation.replay import parse_variant, replay_variants
+
+    replayed = replay_variants(learned, str(tiny_backbone), ["window", "belief:candidates=4,temperature=3"])
+    for key in ("steps", "median_error_m", "within_10m", "within_2_nodes", "backward_jumps"):
+        assert replayed["window"][key] == pytest.approx(figures[key])
+    assert replayed["belief:candidates=4,temperature=3"]["steps"] == figures["steps"]
+    assert parse_variant("belief:jump=0.2") == ("belief", {"jump": 0.2})
+    for bad in ("belief:radius=3", "window:temperature=2"):
+        with pytest.raises(ValueError, match="variant"):
+            parse_variant(bad)
     refused = run_cli(*common, f"hydra.run.dir={tmp_path / 'no_model'}", cwd=workspace, check=False)
     assert refused.returncode != 0 and "graph.distance=oracle" in refused.stderr
 
@@ -173,3 +185,52 @@ def test_localization_follows_a_drive_and_planning_follows_the_map() -> None:
     path = plan(graph, 0, len(topomap) - 1)
     assert path == list(range(len(topomap))) and plan(graph, len(topomap) - 1, 0) is None
     assert next_subgoal(path, distance_to_closest=5.0) == 0 and next_subgoal(path, distance_to_closest=1.0) == 1
+
+
+def _aliased_map_and_drive() -> tuple:
+    """Road "alias" (500 m north, traversal 0) looks exactly like the second half of road "map" (traversal 1):
+    their nodes carry the same marks, and shortcuts join them where the marks say a node lies just ahead (what
+    a distance head that cannot tell the two apart adds). The drive goes along "map"."""
+    alias = _drive("alias", 56.0, 30, 8)
+    alias.position[:, 1] = 500.0
+    topomap = map_nodes([_marked(alias), _marked(_drive("map", 0.0, 60, 6))], node_every=4, context_size=1)
+    mark = topomap.images[:, 0, 0, 0].astype(float)
+    add_shortcuts(topomap, lambda s, t: np.where(mark[t] >= mark[s], (mark[t] - mark[s]) / 2.0, np.inf), 6.0)
+    return topomap, _marked(_drive("again", 1.0, 50, 7))
+
+
+def test_belief_motion_keeps_its_mass_and_moves_forwards() -> None:
+    from vint_adapt.navigation.belief import BeliefLocalizer
+    from vint_adapt.navigation.localize import Localizer
+
+    topomap, _ = _aliased_map_and_drive()
+    tracker = BeliefLocalizer(Localizer(_PositionReader(), topomap), node_every=4, jump=0.2, floor=0.0)
+    sources, targets, shares = tracker.moves
+    assert np.allclose(np.bincount(sources, weights=shares, minlength=len(topomap)), 1.0) and (shares >= 0).all()
+    start = 15  # road "map"'s node at x = 58 m: a traversal successor and shortcuts to road "alias"
+    tracker.belief = np.eye(len(topomap))[start]
+    tracker.predict(frames=1)
+    assert tracker.belief.sum() == pytest.approx(1.0) and tracker.belief[start] == pytest.approx(0.75)
+    assert tracker.belief[start + 1] == pytest.approx(0.25 * 0.8)  # along its traversal, less the jump share
+    assert tracker.belief[topomap.traversal == 0].sum() == pytest.approx(0.25 * 0.2)  # across the shortcuts
+    tracker.predict(frames=40)  # ten node spacings: the mass has moved on, never back
+    assert tracker.belief[:start].sum() < tracker.belief[start + 1:].sum()
+    with pytest.raises(ValueError, match="temperature > 0"):
+        BeliefLocalizer(Localizer(_PositionReader(), topomap), node_every=4, temperature=0.0)
+
+
+def test_belief_tracking_holds_the_road_where_the_window_rule_jumps_to_its_look_alike() -> None:
+    from vint_adapt.navigation.belief import tracking_localizer
+    from vint_adapt.navigation.localize import Localizer, replay_localization
+
+    topomap, drive = _aliased_map_and_drive()
+    window = replay_localization(Localizer(_PositionReader(), topomap, radius=2), drive, every=2)
+    belief = replay_localization(tracking_localizer(Localizer(_PositionReader(), topomap, radius=2), "belief", 4,
+                                                    candidates=6), drive, every=2)
+    # where the look-alike begins, the window rule takes the other road's node (a tie it breaks by node order)
+    # and follows that road; the filter's prior keeps it on the road it is driving
+    assert max(window["trace"]["error_m"]) > 400.0 and window["within_2_nodes"] < 0.8
+    assert max(belief["trace"]["error_m"]) <= 8.0 and belief["within_2_nodes"] == 1.0
+    assert belief["steps"] == window["steps"] == len(range(1, 50, 2)) and belief["backward_jumps"] == 0.0
+    with pytest.raises(ValueError, match="graph.tracking must be one of"):
+        tracking_localizer(Localizer(_PositionReader(), topomap), "particles", 4)

@@ -63,6 +63,13 @@ class GraphDistance(StrEnum):
     oracle = "oracle"  # the recorded / current poses (privileged: a reference)
 
 
+class LocalizationTracking(StrEnum):
+    """How the localised node is followed from one control step to the next (``graph.tracking``)."""
+
+    window = "window"  # the official rule: the best of the nodes within graph.radius hops of the last one
+    belief = "belief"  # a Bayes filter over every node with a forward motion prior (navigation/belief.py)
+
+
 class NavigationMode(StrEnum):
     """How ``policy=navigate`` reaches the far goal image (``graph.mode``)."""
 
@@ -241,6 +248,12 @@ class GraphConfig:
     relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map
     # localise every n-th policy step; between, the distance to the localised node counts down a frame a step
     localize_every: int = 1
+    tracking: LocalizationTracking = LocalizationTracking.window
+    # graph.tracking=belief: nodes scored a step (the most believed), the likelihood's scale [frames]
+    # (exp(-distance / temperature)), the share of a moving car's belief that crosses a shortcut edge
+    belief_candidates: int = 16
+    belief_temperature: float = 2.0
+    belief_jump: float = 0.1
 
 
 @dataclass
@@ -344,6 +357,8 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("graph.node_every", _positive, ">= 1"), ("graph.shortcut_threshold", _non_negative, ">= 0"),
     ("graph.radius", _non_negative, ">= 0"), ("graph.close_threshold", _non_negative, ">= 0"),
     ("graph.relocalize_above", _non_negative, ">= 0"), ("graph.localize_every", _positive, ">= 1"),
+    ("graph.belief_candidates", _positive, ">= 1"), ("graph.belief_temperature", _positive, "> 0"),
+    ("graph.belief_jump", _unit_interval, "in [0, 1]"),
     ("simclr.temperature", _positive, "> 0"), ("simclr.projection_dim", _positive, ">= 1"),
     ("simclr.crop_scale", lambda v: 0 < v <= 1, "in (0, 1]"), ("simclr.flip", _unit_interval, "in [0, 1]"),
     ("simclr.colour_jitter", _unit_interval, "in [0, 1]"),

@@ -124,9 +124,13 @@ class Localizer:
         frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
         return pooled_conv_features(encoder, frames)[None], frames[-1:]
 
-    def localize(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], around: int | None = None
-                 ) -> Localization:
-        """The candidate node predicted nearest to the context (as :meth:`distances` takes it)."""
+    def reset(self) -> None:
+        """Nothing to forget between episodes: the window rule keeps only the node its caller passes back."""
+
+    def localize(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], around: int | None = None,
+                 frames: int = 1) -> Localization:
+        """The candidate node predicted nearest to the context (as :meth:`distances` takes it). ``frames`` (driven
+        since the last call) is not needed by the window rule; the belief filter's call takes it too."""
         nodes = self.candidates(around)
         distances, actions = self.score(context, nodes)
         best = int(np.argmin(distances))
@@ -152,22 +156,27 @@ def next_subgoal(path: list[int], distance_to_closest: float, close_threshold: f
     return path[1]
 
 
-def replay_localization(localizer: Localizer, trajectory: Trajectory, every: int = 1) -> dict[str, Any]:
-    """Localise each ``every``-th frame of a recorded drive (windowed after the first, global, step) and
-    compare the localised node's recorded pose with the drive's own (privileged, for measurement only).
+def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) -> dict[str, Any]:
+    """Localise each ``every``-th frame of a recorded drive with ``localizer`` (a :class:`Localizer`, windowed
+    after the first, global, step, or a :class:`~vint_adapt.navigation.belief.BeliefLocalizer`) and compare the
+    localised node's recorded pose with the drive's own (privileged, for measurement only).
 
     Returns the per-step trace (frame, node, error in metres) and its summary: median and 90th-percentile
-    error, the share of steps within 5 / 10 m, and how often the estimate jumped back along the map's own
-    traversal (the flicker users of the official deployment report).
+    error, the share of steps within 5 / 10 m and within 2 node spacings (issue 19's "within 2 nodes", as
+    navigation measures it), and how often the estimate jumped back along the map's own traversal (the flicker
+    users of the official deployment report).
     """
+    from vint_adapt.navigation.topomap import node_spacing_m
+
     from vint_adapt.data.transforms import frames_to_channels, normalize_frames
 
     context = int(localizer.model.context_size)
     pose = localizer.topomap.pose
     frames, nodes, errors, around = [], [], [], None
+    localizer.reset()
     for f in range(context, len(trajectory), every):
         obs = normalize_frames(frames_to_channels(trajectory.frames[f - context:f + 1])[None])
-        found = localizer.localize(obs, around)
+        found = localizer.localize(obs, around, frames=every)
         around = found.node
         frames.append(f)
         nodes.append(found.node)
@@ -177,5 +186,20 @@ def replay_localization(localizer: Localizer, trajectory: Trajectory, every: int
     back = [(t0 == t1 and i1 < i0) for t0, t1, i0, i1 in zip(traversal, traversal[1:], index, index[1:])]
     return {"steps": len(frames), "median_error_m": float(np.median(error)),
             "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
-            "within_10m": float((error <= 10).mean()), "backward_jumps": float(np.mean(back)) if back else 0.0,
+            "within_10m": float((error <= 10).mean()),
+            "within_2_nodes": float((error <= 2 * node_spacing_m(localizer.topomap) + 1e-6).mean()),
+            "backward_jumps": float(np.mean(back)) if back else 0.0,
             "trace": {"frame": frames, "node": nodes, "error_m": [round(e, 3) for e in errors]}}
+
+
+def pool_replays(replays: list[dict[str, Any]], topomap: TopoMap) -> dict[str, Any]:
+    """The figures of several :func:`replay_localization` results pooled over every step (backward jumps: the
+    mean over drives)."""
+    from vint_adapt.navigation.topomap import node_spacing_m
+
+    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
+    return {"drives": len(replays), "steps": int(error.size), "median_error_m": float(np.median(error)),
+            "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
+            "within_10m": float((error <= 10).mean()),
+            "within_2_nodes": float((error <= 2 * node_spacing_m(topomap) + 1e-6).mean()),
+            "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}

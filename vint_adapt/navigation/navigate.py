@@ -72,13 +72,14 @@ class NavigationPolicy(ModelPolicy):
     def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float, *,
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
                  close_threshold: float = 3.0, relocalize_above: float = 15.0, node_every: int = 8,
-                 localize_every: int = 1, **kwargs: Any) -> None:
+                 localize_every: int = 1, tracking: str = "window", belief: dict[str, Any] | None = None,
+                 **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
         if localize not in LOCALIZERS:
             raise ValueError(f"graph.localize must be one of {LOCALIZERS}, got '{localize}'")
         super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
-        self.topomap, self.mode, self.localize_with = topomap, mode, localize
+        self.mode, self.localize_with = mode, localize
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
         self.node_every, self.localize_every = int(node_every), int(localize_every)
         if self.localize_every < 1:
@@ -86,9 +87,10 @@ class NavigationPolicy(ModelPolicy):
         self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
         # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
         self.scorer = self.stepper.model if self.stepper is not None else model
-        self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
-        self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation)"
+        self.tracking, self.belief = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_* settings
+        self._use_map(topomap, radius)
+        track = ", belief tracking" if localize == "model" and self.tracking == "belief" else ""
+        self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation{track})"
         self.episodes: list[dict[str, Any]] = []
 
     # -- per episode ---------------------------------------------------------------------------------------
@@ -105,9 +107,8 @@ class NavigationPolicy(ModelPolicy):
             self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]]})
             return
         if self.mode == "route":  # the official single-path deployment: a chain recorded along this very route
-            self.topomap = route_chain(env, self.node_every, self.metres_per_frame)
-            self.localizer = Localizer(self.scorer, self.topomap, radius=self.localizer.radius)
-            self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
+            self._use_map(route_chain(env, self.node_every, self.metres_per_frame), self.localizer.radius)
+        self.tracker.reset()
         true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
         if self.mode == "route":
             self.goal_node = len(self.topomap) - 1  # the recorded path ends at the goal
@@ -121,6 +122,16 @@ class NavigationPolicy(ModelPolicy):
                               "route_length": float(env.route.length), "positions": [np.asarray(position)[:2]],
                               "node": [], "true_node": [], "node_error_m": [], "subgoal": [], "path_nodes": [],
                               "localize_ms": [], "node_spacing_m": node_spacing_m(self.topomap)})
+
+    def _use_map(self, topomap: TopoMap, radius: int) -> None:
+        """Localise on ``topomap`` from now on: the window rule, the tracker ``graph.tracking`` makes of it (the
+        window rule itself, or a belief filter) and the pose reference."""
+        from vint_adapt.navigation.belief import tracking_localizer
+
+        self.topomap = topomap
+        self.localizer = Localizer(self.scorer, topomap, radius=radius)
+        self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief)
+        self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
 
     def _goal_node_from_image(self) -> int:
         """The node the distance head finds nearest before the goal image."""
@@ -140,9 +151,10 @@ class NavigationPolicy(ModelPolicy):
         found = None
         if self.last_node is None or self.since_localized + 1 >= self.localize_every:
             started = time.perf_counter()
-            found = self._localize(context, position, yaw, self.last_node)
+            frames = self.since_localized + 1  # driven since the last localisation
+            found = self._localize(context, position, yaw, self.last_node, frames)
             if self.last_node is not None and found[1] > self.relocalize_above:
-                found = self._localize(context, position, yaw, None)  # lost: search the whole map
+                found = self._localize(context, position, yaw, None, 0)  # lost: search the whole map
             self.last_node, self.last_distance, self.since_localized = found[0], found[1], 0
             self.path = plan(self.localizer.graph, self.last_node, self.goal_node) or [self.last_node]
             trace.setdefault("first_plan", list(self.path))
@@ -174,14 +186,14 @@ class NavigationPolicy(ModelPolicy):
         self.last_dist, actions = scored
         return actions[0, :, :2].double().numpy() * self.normalizer
 
-    def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None
+    def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None, frames: int = 1
                   ) -> tuple[int, float, Any]:
         """(node, distance in frames, the model's :class:`Localization` or None) among the candidates around
         ``around`` (every node when None), from the context :meth:`observe` returned (or the pose, with
-        ``localize=oracle``)."""
+        ``localize=oracle``), ``frames`` driven since the last call (the belief filter moves by them)."""
         if self.localize_with == "oracle":
             return (*self.pose_localizer.localize(position, yaw, around), None)
-        found = self.localizer.localize(context, around)
+        found = self.tracker.localize(context, around, frames)
         return found.node, found.distance, found
 
     # -- measurement -----------------------------------------------------------------------------------------
@@ -192,7 +204,8 @@ class NavigationPolicy(ModelPolicy):
         is the node truly nearest to the goal, and its distance from the goal), the localisation time, and the
         SPL (arrived x route length / max(route length, distance driven))."""
         arrived = [r.arrived for r in results]
-        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "nodes": len(self.topomap),
+        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "tracking": self.tracking,
+                               "nodes": len(self.topomap),
                                "localize_every": self.localize_every}
         if arrived:
             spl = []
@@ -256,6 +269,7 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
     from omegaconf import OmegaConf
 
     from vint_adapt.evaluation.runner import make_policy
+    from vint_adapt.navigation.belief import belief_settings
     from vint_adapt.navigation.topomap import load_topomap
 
     checkpoint, folder = OmegaConf.select(cfg, "checkpoint"), OmegaConf.select(cfg, "topomap")
@@ -273,7 +287,8 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
                                topomap=topomap, mode=mode, localize=str(cfg.graph.localize),
                                radius=int(cfg.graph.radius), close_threshold=float(cfg.graph.close_threshold),
                                relocalize_above=float(cfg.graph.relocalize_above),
-                               node_every=int(cfg.graph.node_every), localize_every=int(cfg.graph.localize_every))
+                               node_every=int(cfg.graph.node_every), localize_every=int(cfg.graph.localize_every),
+                               tracking=str(cfg.graph.tracking), belief=belief_settings(cfg.graph))
     if policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")

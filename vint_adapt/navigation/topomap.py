@@ -245,27 +245,25 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
                "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT],
                "distance": cfg.graph.distance, "checkpoint": cfg.checkpoint}
     if model is not None and held_out:
-        summary["localization"] = _localization_figures(model, topomap, held_out, out_dir)
+        summary["localization"] = _localization_figures(model, topomap, held_out, out_dir, cfg.graph)
     summary.update(seconds=time.time() - started, folder=str(out_dir))
     return summary
 
 
 def _localization_figures(model: torch.nn.Module, topomap: TopoMap, drives: Sequence[Trajectory],
-                          out_dir: str | Path) -> dict[str, Any]:
-    """Localisation of the model over ``drives`` the map was not built from (``localization.json`` holds the
-    per-step traces); the summary pools every step."""
+                          out_dir: str | Path, graph: Any) -> dict[str, Any]:
+    """Localisation of the model over ``drives`` the map was not built from, tracked as ``graph.tracking``
+    says (``localization.json`` holds the per-step traces); the summary pools every step."""
     from vint_adapt.atomic import write_json
-    from vint_adapt.navigation.localize import Localizer, replay_localization
+    from vint_adapt.navigation.belief import belief_settings, tracking_localizer
+    from vint_adapt.navigation.localize import Localizer, pool_replays, replay_localization
 
-    localizer = Localizer(model, topomap)
+    localizer = tracking_localizer(Localizer(model, topomap, radius=int(graph.radius)), str(graph.tracking),
+                                   int(graph.node_every), **belief_settings(graph))
     replays = [replay_localization(localizer, drive, every=4) for drive in drives]  # once a second
     write_json(Path(out_dir) / "localization.json", {drive.name: replay for drive, replay in zip(drives, replays)},
                indent=1)
-    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
-    return {"drives": len(drives), "steps": int(error.size), "median_error_m": float(np.median(error)),
-            "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
-            "within_10m": float((error <= 10).mean()),
-            "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}
+    return {**pool_replays(replays, topomap), "tracking": str(graph.tracking)}
 
 
 def _distance_model(cfg: Any) -> torch.nn.Module:
