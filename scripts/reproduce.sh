@@ -156,3 +156,7 @@ bash results/session19/nav_val.sh
 # python -m vint_adapt.backbones export, its record has the command), then its test rows: zero-shot (and the
 # replaced vint_source40 on the same episodes), routing, GPS and images with 4 target trajectories, seeds 0-2
 bash results/session20/test_rows.sh
+
+# session 21 (issue 18): scratch in the test town next to session 20's rows (routing and images, 4 target
+# trajectories), seeds 0-2
+bash results/session21/test_rows.sh

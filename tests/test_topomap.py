@@ -140,6 +140,9 @@ def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_pa
     for key in ("steps", "median_error_m", "within_10m", "within_2_nodes", "backward_jumps"):
         assert replayed["window"][key] == pytest.approx(figures[key])
     assert replayed["belief:candidates=4,temperature=3"]["steps"] == figures["steps"]
+    collection = load_topomap(learned).settings["dataset"]  # every drive of a collection: the map's own ones too
+    everything = replay_variants(learned, str(tiny_backbone), ["window"], drives=collection)["window"]
+    assert everything["drives"] > figures["drives"] and everything["steps"] > figures["steps"]
     assert parse_variant("belief:jump=0.2") == ("belief", {"jump": 0.2})
     for bad in ("belief:radius=3", "window:temperature=2"):
         with pytest.raises(ValueError, match="variant"):

@@ -1,11 +1,12 @@
 """Localisation replayed on a saved map, for several tracking settings side by side (no map rebuilt).
 
     python -m vint_adapt.navigation.replay <task=topomap folder> --checkpoint <model> \\
-        --variants window belief belief:temperature=4,jump=0.05 [--every 4] [--out replay.json]
+        --variants window belief belief:temperature=4,jump=0.05 [--every 4] [--drives <dataset>] [--out F]
 
 Each variant (``window``, or ``belief`` with ``graph.belief_*`` settings after a colon, as ``key=value`` pairs)
 localises every ``--every``-th frame of the drives the map was not built from (the test split of the collection
-its ``settings.dataset`` names, as ``task=topomap`` replays them) and is scored against their recorded poses by
+its ``settings.dataset`` names, as ``task=topomap`` replays them; or every drive of another collection of the
+same town, ``--drives``) and is scored against their recorded poses by
 :func:`~vint_adapt.navigation.localize.replay_localization`. Prints one line per variant; ``--out`` writes the
 pooled figures as JSON.
 """
@@ -34,8 +35,9 @@ def parse_variant(text: str) -> tuple[str, dict[str, Any]]:
 
 
 def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str], every: int = 4,
-                    radius: int = 4) -> dict[str, dict[str, Any]]:
-    """Pooled localisation figures of each variant over the map's held-out drives (module docstring)."""
+                    radius: int = 4, drives: str | Path | None = None) -> dict[str, dict[str, Any]]:
+    """Pooled localisation figures of each variant over the map's held-out drives, or over every drive of the
+    dataset at ``drives`` (module docstring)."""
     from vint_adapt.data.format import load_dataset
     from vint_adapt.evaluation.runner import resolve_checkpoint
     from vint_adapt.navigation.belief import tracking_localizer
@@ -44,18 +46,22 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
     from vint_adapt.training.build import load_model
 
     topomap = load_topomap(topomap_dir)
-    dataset = topomap.settings.get("dataset")
-    if not dataset or not Path(dataset).is_dir():
-        raise FileNotFoundError(f"{topomap_dir}: the map's collection ({dataset}) is not on this machine; rebuild "
-                                "the map with task=topomap to replay its held-out drives")
-    drives = load_dataset(dataset, "test")
+    if drives is not None:
+        replayed = load_dataset(drives, "train") + load_dataset(drives, "test")
+    else:
+        dataset = topomap.settings.get("dataset")
+        if not dataset or not Path(dataset).is_dir():
+            raise FileNotFoundError(f"{topomap_dir}: the map's collection ({dataset}) is not on this machine; "
+                                    "rebuild the map with task=topomap, or give --drives <a collection of the town>")
+        replayed = load_dataset(dataset, "test")
     model = load_model(resolve_checkpoint(checkpoint))
     parsed = [parse_variant(v) for v in variants]  # every variant checked before the first replay
     out = {}
     for text, (tracking, settings) in zip(variants, parsed):
         localizer = tracking_localizer(Localizer(model, topomap, radius=radius), tracking,
                                        int(topomap.settings.get("node_every", 8)), **settings)
-        out[text] = pool_replays([replay_localization(localizer, drive, every=every) for drive in drives], topomap)
+        out[text] = pool_replays([replay_localization(localizer, drive, every=every) for drive in replayed],
+                                 topomap)
     return out
 
 
@@ -69,16 +75,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--variants", nargs="+", default=["window", "belief"])
     parser.add_argument("--every", type=int, default=4, help="frames between localisations (4: once a second)")
     parser.add_argument("--radius", type=int, default=4, help="the window rule's hops (graph.radius)")
+    parser.add_argument("--drives", help="a collection of the same town to replay whole (default: the map's "
+                        "own collection's held-out drives)")
     parser.add_argument("--out")
     args = parser.parse_args(argv)
-    figures = replay_variants(args.topomap, args.checkpoint, args.variants, args.every, args.radius)
+    figures = replay_variants(args.topomap, args.checkpoint, args.variants, args.every, args.radius, args.drives)
     for name, row in figures.items():
         print(f"{name:40s} within 2 nodes {row['within_2_nodes']:.3f}  within 10 m {row['within_10m']:.3f}  "
               f"median error {row['median_error_m']:.1f} m  backward jumps {row['backward_jumps']:.3f}  "
               f"({row['steps']} steps, {row['drives']} drives)")
     if args.out:
         write_json(args.out, {"topomap": args.topomap, "checkpoint": args.checkpoint, "every": args.every,
-                              "variants": figures}, indent=1)
+                              "drives": args.drives, "variants": figures}, indent=1)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,24 @@
+# @package _global_
+# Session 21 (issue 18, targets): routing with 1 target trajectory (data.hours=0.01 of the study's pool), the
+# recipe chosen on val (command_frozen_encoder, on the shipped backbone) against scratch on the same data, steps
+# and seeds (0-2), each final model once in the held-out test town with 50 episodes, on the episodes of the
+# 4-trajectory rows (outputs/s21/test/<task>_routing_h0.01_s<seed>). Prepared in session 21, not run yet; two
+# streams: add task=command_frozen_encoder or task=scratch.
+#   python -m vint_adapt -m +experiment=s21_test_1traj
+defaults:
+  - /study/s8_adapt
+  - override /task: command_frozen_encoder
+task:
+  goal: routing  # for task=scratch too, whose recipe defaults to image goals
+eval:
+  env: test
+  episodes: 50
+hydra:
+  sweep:
+    dir: outputs/s21/test
+    subdir: ${task.name}_${task.goal}_h${data.hours}_s${seed}
+  sweeper:
+    params:
+      task: command_frozen_encoder,scratch
+      data.hours: 0.01
+      seed: 0,1,2
