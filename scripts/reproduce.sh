@@ -160,3 +160,6 @@ bash results/session20/test_rows.sh
 # session 21 (issue 18): scratch in the test town next to session 20's rows (routing and images, 4 target
 # trajectories), seeds 0-2
 bash results/session21/test_rows.sh
+bash results/session21/val_rows.sh
+# session 21 (issue 19): the chain at the policy's goal spacing on val, and the localisation replay (belief filter)
+bash results/session21/nav_val.sh
