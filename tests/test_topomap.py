@@ -222,6 +222,25 @@ def test_belief_motion_keeps_its_mass_and_moves_forwards() -> None:
         BeliefLocalizer(Localizer(_PositionReader(), topomap), node_every=4, temperature=0.0)
 
 
+def test_belief_scoring_the_same_moment_again_replaces_its_update() -> None:
+    """A lost caller widens the search at the same step (``frames=0``): the belief is what one update over
+    every node from the same prior gives, not the same view counted twice."""
+    from vint_adapt.navigation.belief import BeliefLocalizer
+    from vint_adapt.navigation.localize import Localizer
+
+    topomap, drive = _aliased_map_and_drive()
+    contexts = [normalize_frames(frames_to_channels(drive.frames[f - 1:f + 1])[None]) for f in (3, 5, 7)]
+    twice, once = (BeliefLocalizer(Localizer(_PositionReader(), topomap), node_every=4, candidates=3)
+                   for _ in range(2))
+    for tracker in (twice, once):
+        tracker.localize(contexts[0], None)
+        tracker.localize(contexts[1], around=0, frames=2)
+    twice.localize(contexts[2], around=0, frames=2)
+    twice.localize(contexts[2], None, frames=0)
+    once.localize(contexts[2], None, frames=2)
+    assert np.allclose(twice.belief, once.belief)
+
+
 def test_belief_tracking_holds_the_road_where_the_window_rule_jumps_to_its_look_alike() -> None:
     from vint_adapt.navigation.belief import tracking_localizer
     from vint_adapt.navigation.localize import Localizer, replay_localization

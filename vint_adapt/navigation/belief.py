@@ -43,10 +43,11 @@ class BeliefLocalizer:
         self.candidates_per_step, self.temperature, self.floor = int(candidates), float(temperature), float(floor)
         self.moves = _transition(self.topomap, 1.0 / float(node_every), float(jump))
         self.belief: np.ndarray | None = None
+        self.prior: np.ndarray | None = None  # the belief the last update started from
 
     def reset(self) -> None:
         """Forget the belief (a new episode: the next call scores every node)."""
-        self.belief = None
+        self.belief = self.prior = None
 
     def predict(self, frames: int = 1) -> None:
         """Move the belief as ``frames`` frames of driving would (no-op before the first localisation)."""
@@ -61,10 +62,15 @@ class BeliefLocalizer:
 
     def localize(self, context, around: int | None = None, frames: int = 1) -> Localization:
         """Predict ``frames`` frames ahead, score the most believed nodes (every node on the first call, or when
-        ``around`` is None: the caller is lost), update, and return the most believed scored node."""
+        ``around`` is None: the caller is lost), update, and return the most believed scored node. ``frames=0``
+        scores the same moment again (a lost caller widening its search): that update replaces the last one
+        rather than counting the same view twice."""
         n = len(self.topomap)
         first = self.belief is None
-        self.predict(frames)
+        if frames == 0 and self.prior is not None:
+            self.belief = self.prior
+        else:
+            self.predict(frames)
         if first or around is None or self.candidates_per_step >= n:
             nodes = np.arange(n)
         else:  # the most believed nodes, in node order (argpartition leaves them unordered)
@@ -74,6 +80,7 @@ class BeliefLocalizer:
         log_likelihood = np.full(n, -float(np.max(distances)) / self.temperature)
         log_likelihood[nodes] = -distances / self.temperature
         prior = np.full(n, 1.0 / n) if first else self.belief
+        self.prior = prior
         posterior = np.log(np.maximum(prior, 1e-300)) + log_likelihood - log_likelihood.max()
         posterior = np.exp(posterior - posterior.max())
         self.belief = posterior / posterior.sum()
