@@ -166,8 +166,6 @@ def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) 
     navigation measures it), and how often the estimate jumped back along the map's own traversal (the flicker
     users of the official deployment report).
     """
-    from vint_adapt.navigation.topomap import node_spacing_m
-
     from vint_adapt.data.transforms import frames_to_channels, normalize_frames
 
     context = int(localizer.model.context_size)
@@ -181,13 +179,9 @@ def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) 
         frames.append(f)
         nodes.append(found.node)
         errors.append(float(np.linalg.norm(pose[found.node, :2] - trajectory.position[f])))
-    error = np.asarray(errors)
     traversal, index = localizer.topomap.traversal[nodes], np.asarray(nodes)
     back = [(t0 == t1 and i1 < i0) for t0, t1, i0, i1 in zip(traversal, traversal[1:], index, index[1:])]
-    return {"steps": len(frames), "median_error_m": float(np.median(error)),
-            "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
-            "within_10m": float((error <= 10).mean()),
-            "within_2_nodes": float((error <= 2 * node_spacing_m(localizer.topomap) + 1e-6).mean()),
+    return {**_error_figures(np.asarray(errors), localizer.topomap),
             "backward_jumps": float(np.mean(back)) if back else 0.0,
             "trace": {"frame": frames, "node": nodes, "error_m": [round(e, 3) for e in errors]}}
 
@@ -195,11 +189,17 @@ def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) 
 def pool_replays(replays: list[dict[str, Any]], topomap: TopoMap) -> dict[str, Any]:
     """The figures of several :func:`replay_localization` results pooled over every step (backward jumps: the
     mean over drives)."""
+    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
+    return {"drives": len(replays), **_error_figures(error, topomap),
+            "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}
+
+
+def _error_figures(error: np.ndarray, topomap: TopoMap) -> dict[str, Any]:
+    """Step count, median / 90th-percentile localisation error (m) and the shares of steps within 5 / 10 m and
+    within 2 of ``topomap``'s node spacings."""
     from vint_adapt.navigation.topomap import node_spacing_m
 
-    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
-    return {"drives": len(replays), "steps": int(error.size), "median_error_m": float(np.median(error)),
+    return {"steps": int(error.size), "median_error_m": float(np.median(error)),
             "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
             "within_10m": float((error <= 10).mean()),
-            "within_2_nodes": float((error <= 2 * node_spacing_m(topomap) + 1e-6).mean()),
-            "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}
+            "within_2_nodes": float((error <= 2 * node_spacing_m(topomap) + 1e-6).mean())}

@@ -87,7 +87,7 @@ class NavigationPolicy(ModelPolicy):
         self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
         # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
         self.scorer = self.stepper.model if self.stepper is not None else model
-        self.tracking, self.belief = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_* settings
+        self.tracking, self.belief_options = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_*
         self._use_map(topomap, radius)
         track = ", belief tracking" if localize == "model" and self.tracking == "belief" else ""
         self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation{track})"
@@ -130,7 +130,7 @@ class NavigationPolicy(ModelPolicy):
 
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief)
+        self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief_options)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
 
     def _goal_node_from_image(self) -> int:

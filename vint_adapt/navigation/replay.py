@@ -38,6 +38,7 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
                     radius: int = 4, drives: str | Path | None = None) -> dict[str, dict[str, Any]]:
     """Pooled localisation figures of each variant over the map's held-out drives, or over every drive of the
     dataset at ``drives`` (module docstring)."""
+    from vint_adapt.config import GraphConfig
     from vint_adapt.data.format import load_dataset
     from vint_adapt.evaluation.runner import resolve_checkpoint
     from vint_adapt.navigation.belief import tracking_localizer
@@ -58,8 +59,9 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
     parsed = [parse_variant(v) for v in variants]  # every variant checked before the first replay
     out = {}
     for text, (tracking, settings) in zip(variants, parsed):
-        localizer = tracking_localizer(Localizer(model, topomap, radius=radius), tracking,
-                                       int(topomap.settings.get("node_every", 8)), **settings)
+        # the map records its node spacing (tracking_localizer reads it); the config's default otherwise
+        localizer = tracking_localizer(Localizer(model, topomap, radius=radius), tracking, GraphConfig.node_every,
+                                       **settings)
         out[text] = pool_replays([replay_localization(localizer, drive, every=every) for drive in replayed],
                                  topomap)
     return out
