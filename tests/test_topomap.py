@@ -190,6 +190,26 @@ def test_localization_follows_a_drive_and_planning_follows_the_map() -> None:
     assert next_subgoal(path, distance_to_closest=5.0) == 0 and next_subgoal(path, distance_to_closest=1.0) == 1
 
 
+def test_replay_scores_the_steps_off_the_mapped_roads_apart() -> None:
+    """A drive that leaves the mapped road (its second half 300 m north, where no node is) cannot be localised
+    there: the replay says which share of its steps the map covers and scores those on their own."""
+    from vint_adapt.navigation.localize import Localizer, map_distance, replay_localization
+
+    topomap = map_nodes([_marked(_drive("map", 0.0, 60, 6))], node_every=4, context_size=1)
+    drive = _marked(_drive("away", 1.0, 50, 7))
+    drive.position[25:, 1] = 300.0
+    result = replay_localization(Localizer(_PositionReader(), topomap, radius=2), drive, every=2)
+    frames = np.asarray(result["trace"]["frame"])
+    on = frames < 25
+    assert result["on_map"] == pytest.approx(on.mean())
+    assert result["on_map_within_2_nodes"] == 1.0 and result["on_map_median_error_m"] <= 8.0
+    assert result["within_2_nodes"] == pytest.approx(on.mean())  # every step off the map is ~300 m out
+    assert np.all(np.asarray(result["trace"]["map_distance_m"])[~on] > 290.0)
+    # a node heading the other way does not cover a road: the car would be on the opposite lane
+    assert map_distance(topomap, np.array([[8.0, 0.0]]), np.array([np.pi]))[0] == np.inf
+    assert map_distance(topomap, np.array([[8.0, 0.0]]), np.array([0.3]))[0] == pytest.approx(2.0)  # node at x = 10 m
+
+
 def _aliased_map_and_drive() -> tuple:
     """Road "alias" (500 m north, traversal 0) looks exactly like the second half of road "map" (traversal 1):
     their nodes carry the same marks, and shortcuts join them where the marks say a node lies just ahead (what

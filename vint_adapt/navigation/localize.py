@@ -161,9 +161,10 @@ def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) 
     after the first, global, step, or a :class:`~vint_adapt.navigation.belief.BeliefLocalizer`) and compare the
     localised node's recorded pose with the drive's own (privileged, for measurement only).
 
-    Returns the per-step trace (frame, node, error in metres) and its summary: median and 90th-percentile
-    error, the share of steps within 5 / 10 m and within 2 node spacings (issue 19's "within 2 nodes", as
-    navigation measures it), and how often the estimate jumped back along the map's own traversal (the flicker
+    Returns the per-step trace (frame, node, error in metres, distance to the map) and its summary: median and
+    90th-percentile error, the share of steps within 5 / 10 m and within 2 node spacings (issue 19's "within 2
+    nodes", as navigation measures it), the same on the steps where the drive is on a road the map covers
+    (:func:`map_distance`), and how often the estimate jumped back along the map's own traversal (the flicker
     users of the official deployment report).
     """
     from vint_adapt.data.transforms import frames_to_channels, normalize_frames
@@ -181,25 +182,43 @@ def replay_localization(localizer: Any, trajectory: Trajectory, every: int = 1) 
         errors.append(float(np.linalg.norm(pose[found.node, :2] - trajectory.position[f])))
     traversal, index = localizer.topomap.traversal[nodes], np.asarray(nodes)
     back = [(t0 == t1 and i1 < i0) for t0, t1, i0, i1 in zip(traversal, traversal[1:], index, index[1:])]
-    return {**_error_figures(np.asarray(errors), localizer.topomap),
+    off = map_distance(localizer.topomap, trajectory.position[frames], trajectory.yaw[frames])
+    return {**_error_figures(np.asarray(errors), off, localizer.topomap),
             "backward_jumps": float(np.mean(back)) if back else 0.0,
-            "trace": {"frame": frames, "node": nodes, "error_m": [round(e, 3) for e in errors]}}
+            "trace": {"frame": frames, "node": nodes, "error_m": [round(e, 3) for e in errors],
+                      "map_distance_m": [round(float(d), 3) for d in off]}}
+
+
+def map_distance(topomap: TopoMap, position: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Metres from each pose (``position [S, 2]``, ``yaw [S]``) to the nearest map node heading the same way
+    (within 90 degrees; inf when none): how far the car is from the roads the map covers. A drive of the town
+    that leaves the mapped roads cannot be localised there by any rule, so the replay scores those steps apart."""
+    pose = topomap.pose
+    gap = np.linalg.norm(pose[None, :, :2] - np.asarray(position, dtype=float)[:, None], axis=-1)
+    turn = np.abs(np.angle(np.exp(1j * (pose[None, :, 2] - np.asarray(yaw, dtype=float)[:, None]))))
+    return np.where(turn < np.pi / 2, gap, np.inf).min(axis=1, initial=np.inf)
 
 
 def pool_replays(replays: list[dict[str, Any]], topomap: TopoMap) -> dict[str, Any]:
     """The figures of several :func:`replay_localization` results pooled over every step (backward jumps: the
     mean over drives)."""
-    error = np.concatenate([replay["trace"]["error_m"] for replay in replays])
-    return {"drives": len(replays), **_error_figures(error, topomap),
+    error, off = (np.concatenate([replay["trace"][key] for replay in replays]) for key in ("error_m", "map_distance_m"))
+    return {"drives": len(replays), **_error_figures(error, off, topomap),
             "backward_jumps": float(np.mean([replay["backward_jumps"] for replay in replays]))}
 
 
-def _error_figures(error: np.ndarray, topomap: TopoMap) -> dict[str, Any]:
-    """Step count, median / 90th-percentile localisation error (m) and the shares of steps within 5 / 10 m and
-    within 2 of ``topomap``'s node spacings."""
+def _error_figures(error: np.ndarray, off_map: np.ndarray, topomap: TopoMap) -> dict[str, Any]:
+    """Step count, median / 90th-percentile localisation error (m), the shares of steps within 5 / 10 m and
+    within 2 of ``topomap``'s node spacings; the share of steps on the map (a node heading the same way within
+    one node spacing, ``off_map`` being each step's :func:`map_distance`) and the within-2-nodes share and
+    median error on those steps only (nan when none)."""
     from vint_adapt.navigation.topomap import node_spacing_m
 
+    spacing = node_spacing_m(topomap)
+    within = error <= 2 * spacing + 1e-6
+    on = off_map <= spacing + 1e-6
     return {"steps": int(error.size), "median_error_m": float(np.median(error)),
             "p90_error_m": float(np.percentile(error, 90)), "within_5m": float((error <= 5).mean()),
-            "within_10m": float((error <= 10).mean()),
-            "within_2_nodes": float((error <= 2 * node_spacing_m(topomap) + 1e-6).mean())}
+            "within_10m": float((error <= 10).mean()), "within_2_nodes": float(within.mean()),
+            "on_map": float(on.mean()), "on_map_within_2_nodes": float(within[on].mean()) if on.any() else float("nan"),
+            "on_map_median_error_m": float(np.median(error[on])) if on.any() else float("nan")}

@@ -85,7 +85,8 @@ def main(argv: list[str] | None = None) -> None:
     for name, row in figures.items():
         print(f"{name:40s} within 2 nodes {row['within_2_nodes']:.3f}  within 10 m {row['within_10m']:.3f}  "
               f"median error {row['median_error_m']:.1f} m  backward jumps {row['backward_jumps']:.3f}  "
-              f"({row['steps']} steps, {row['drives']} drives)")
+              f"({row['steps']} steps, {row['drives']} drives); on the map ({row['on_map']:.2f} of the steps): "
+              f"within 2 nodes {row['on_map_within_2_nodes']:.3f}, median error {row['on_map_median_error_m']:.1f} m")
     if args.out:
         write_json(args.out, {"topomap": args.topomap, "checkpoint": args.checkpoint, "every": args.every,
                               "drives": args.drives, "variants": figures}, indent=1)
