@@ -40,6 +40,8 @@ class TaskSpec(ABC):
     name: ClassVar[str] = ""
     default_adapter: ClassVar[str] = ""
     uses_negatives: ClassVar[bool] = False
+    # whether a goal drawn on another drive that passed the same place means the same goal (data.cross_drive)
+    cross_drive_goals: ClassVar[bool] = False
 
     def options(self) -> dict:
         """The keyword arguments that rebuild this spec (saved in model files, so a model is evaluated with the

@@ -21,6 +21,7 @@ class ImageTask(TaskSpec):
     name = "image"
     default_adapter = "image"
     uses_negatives = True
+    cross_drive_goals = True
 
     def draw_goal(
         self,

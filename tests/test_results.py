@@ -310,6 +310,7 @@ def test_recipes_of_one_family_are_kept_apart_only_where_a_family_has_several() 
     assert recipe_tag({"lr": 2.5e-4, "colour_jitter": 0.5}) == "lr 2.5e-4, jitter 0.5"
     assert recipe_tag({"lr": 5e-4, "mirror": 0.5}) == "lr 5e-4, mirror 0.5"
     assert recipe_tag({"lr": 5e-4, "history_dropout": 0.5}) == "lr 5e-4, history dropout 0.5"
+    assert recipe_tag({"lr": 1e-4, "cross_drive": 0.5}) == "lr 1e-4, cross-drive goals 0.5"
     assert recipe_tag({"lr": None}) is None
     assert recipe_tag({"lr": 5e-4, "command_rule": "heading"}) == "lr 5e-4, commands by heading"
     assert recipe_tag({"lr": 5e-4, "command_rule": "lateral"}) == "lr 5e-4"  # the paper's rule goes unsaid

@@ -137,6 +137,12 @@ class DataConfig(GoalSampling):
     # continuing it and never learn to read its lane offset from the current frame (results/README.md,
     # session 18, the offset probe). Evaluation always gives the real history.
     history_dropout: float = 0.0
+    # 0..1: the probability a positive image goal is taken from another drive of the town that passed the
+    # sample's place within cross_drive_radius_m (data/cross_drive.py): within one drive context and goal show
+    # the same traffic, so the distance head can learn traffic continuity instead of the place, which a map
+    # built from another drive needs (issue 19). Those samples train the distance head only
+    cross_drive: float = 0.0
+    cross_drive_radius_m: float = 2.0
     # the camera of every town this run collects, reads and (after training) drives: topdown | forward; null =
     # each town's own. model.pt records it, and evaluating that model renders any town with it
     camera: Optional[str] = None
@@ -337,7 +343,8 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("data.waypoint_spacing", _positive, ">= 1"), ("data.min_dist_cat", _non_negative, ">= 0"),
     ("data.max_action_distance", _positive, ">= 1"), ("data.end_slack", _non_negative, ">= 0"),
     ("data.colour_jitter", _unit_interval, "in [0, 1]"), ("data.mirror", _unit_interval, "in [0, 1]"),
-    ("data.history_dropout", _unit_interval, "in [0, 1]"),
+    ("data.history_dropout", _unit_interval, "in [0, 1]"), ("data.cross_drive", _unit_interval, "in [0, 1]"),
+    ("data.cross_drive_radius_m", _positive, "> 0"),
     ("data.metric_waypoint_spacing", _positive, "> 0"),
     ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
     ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),

@@ -48,9 +48,9 @@ PLOT_NAME = "success_vs_data.png"
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "train_env", "data_hours",
-    "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
-    "goal_lead_s", "goal_window_s", "command_rule", "episodes",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "cross_drive",
+    "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town",
+    "camera", "goal_pace", "goal_lead_s", "goal_window_s", "command_rule", "episodes",
     "success", "in_lane",
     "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
     "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
@@ -71,7 +71,8 @@ SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
-    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "data_hours",
+    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "cross_drive",
+    "data_hours",
     "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
     "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
@@ -207,6 +208,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
             "adapter_only_steps": setting("optim.adapter_only_steps"), "colour_jitter": setting("data.colour_jitter"),
             "mirror": setting("data.mirror") or 0.0,  # 0 for runs made before the option existed
             "history_dropout": setting("data.history_dropout") or 0.0,  # likewise
+            "cross_drive": setting("data.cross_drive") or 0.0,  # likewise
             "train_env": "+".join(map(str, towns)) if towns else setting("env.name"),
             "data_hours": setting("data.hours"), "data_fraction": setting("data.fraction"),
             "pool_hours": setting("data.pool_hours"), "train_hours": trained.get("train.train_hours"),
@@ -295,6 +297,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
         "mirror": 0.0,  # runs without a record were made before data.mirror existed
         "history_dropout": 0.0,  # and before data.history_dropout
+        "cross_drive": 0.0,  # and data.cross_drive
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)
     if kind == "train":  # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
@@ -552,6 +555,8 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
         parts.append(f"mirror {_short_number(row['mirror'])}")
     if row.get("history_dropout"):
         parts.append(f"history dropout {_short_number(row['history_dropout'])}")
+    if row.get("cross_drive"):
+        parts.append(f"cross-drive goals {_short_number(row['cross_drive'])}")
     return ", ".join(parts)
 
 

@@ -362,7 +362,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
         window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,
         skip_perturbed=cfg.data.skip_perturbed, mirror=cfg.data.mirror, mirror_offset=mirror_offset,
-        history_dropout=cfg.data.history_dropout,
+        history_dropout=cfg.data.history_dropout, cross_drive=cfg.data.cross_drive,
+        cross_drive_radius_m=cfg.data.cross_drive_radius_m,
     )
     module = ViNTModule(
         trainable, OmegaConf.to_object(cfg.optim), learn_angle=cfg.backbone.learn_angle, seed=cfg.seed,

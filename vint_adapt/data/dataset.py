@@ -9,7 +9,8 @@ import torch
 from torch.utils.data import Dataset
 
 from vint_adapt.data.augment import check_strength, mirror_item
-from vint_adapt.data.labels import action_labels
+from vint_adapt.data.cross_drive import CrossDriveMatches
+from vint_adapt.data.labels import action_labels, goal_in_ego_frame
 from vint_adapt.data.sampling import (
     SamplingConfig,
     action_mask,
@@ -34,6 +35,10 @@ class ViNTDataset(Dataset):
     ``[H, 4]`` (``[H, 2]`` without ``learn_angle``), ``action_mask`` float32 0/1, ``goal_pos`` float32
     ``[2]`` (zeros for negatives: the official value there is a meaningless current-trajectory pose).
 
+    With ``cross_drive`` p > 0 a positive image goal is, with probability p, taken from another drive of the
+    town that passed the sample's place (:class:`~vint_adapt.data.cross_drive.CrossDriveMatches`, within
+    ``cross_drive_radius_m``): same distance label, no action label.
+
     With ``mirror`` p > 0 an item is mirrored left-right with probability p (:func:`~vint_adapt.data.augment.
     mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored frames).
 
@@ -55,6 +60,8 @@ class ViNTDataset(Dataset):
         mirror: float = 0.0,
         mirror_offset: int | None = None,
         history_dropout: float = 0.0,
+        cross_drive: float = 0.0,
+        cross_drive_radius_m: float = 2.0,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
@@ -74,6 +81,18 @@ class ViNTDataset(Dataset):
         self.mirror_offset = mirror_offset
         # data.history_dropout: items whose past context frames are all their current frame, with this probability
         self.history_dropout = check_strength(history_dropout, "data.history_dropout")
+        # data.cross_drive: positive image goals from another drive of the town, with this probability
+        self.cross_drive = check_strength(cross_drive, "data.cross_drive")
+        self.matches = None
+        if self.cross_drive:
+            if not task.cross_drive_goals:
+                raise ValueError(f"data.cross_drive: the '{task.name}' goal has no meaning on another drive "
+                                 "(only image goals do); set data.cross_drive=0")
+            self.matches = CrossDriveMatches(self.trajectories, cross_drive_radius_m)
+            if self.matches.coverage() == 0.0:
+                raise ValueError("data.cross_drive: no two drives of a town pass the same place (or the trajectories "
+                                 "carry no info['town'], as a dataset outside the simulator's collections does); "
+                                 "set data.cross_drive=0")
         self.config = sampling if sampling is not None else SamplingConfig()
         self.learn_angle = learn_angle
         self.normalize = normalize
@@ -108,6 +127,8 @@ class ViNTDataset(Dataset):
         traj = self.trajectories[sample.traj_index]
         rng = sample_rng(self.seed, epoch, index)
         draw = self.task.draw_goal(rng, sample, self.trajectories, self.goals_index, cfg)
+        if self.matches is not None and not draw.negative and rng.random() < self.cross_drive:
+            draw = self.matches.goal(rng, sample, draw, self.trajectories) or draw
 
         spacing = cfg.waypoint_spacing
         context_times = np.arange(
@@ -130,6 +151,11 @@ class ViNTDataset(Dataset):
         )
         if draw.negative:
             goal_pos = np.zeros(2)
+        elif draw.cross_drive:  # the other drive's goal pose, in this sample's ego frame
+            other = self.trajectories[draw.traj_index]
+            normalizer = traj.metric_waypoint_spacing * spacing if self.normalize else 1.0
+            goal_pos = goal_in_ego_frame(traj.position[sample.curr_time], traj.yaw[sample.curr_time],
+                                         other.position[draw.goal_time], normalizer)
         goal = self.task.training_goal(draw, self.trajectories, goal_pos)
 
         item = {

@@ -224,6 +224,9 @@ def load_dataset(root: str | Path, split: str = "train", metric_waypoint_spacing
     scans = [scan_trajectory(root / name, min_length) for name in names]
     frames, offsets = load_frames(root, split, scans, image_size, cache_dir)
     infos = (meta or {}).get("trajectories", {})
+    # our collections' poses share their town's world frame: the town names it (data/cross_drive.py pairs drives)
+    town = {"town": meta["town_name"]} if meta and meta.get("town_name") else {}
     return [Trajectory(name=scan.name, frames=frames[offsets[k]:offsets[k + 1]], position=scan.position,
-                       yaw=scan.yaw, metric_waypoint_spacing=spacing, fps=fps, info=dict(infos.get(scan.name, {})))
+                       yaw=scan.yaw, metric_waypoint_spacing=spacing, fps=fps,
+                       info={**town, **infos.get(scan.name, {})})
             for k, scan in enumerate(scans)]

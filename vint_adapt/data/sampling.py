@@ -72,12 +72,14 @@ class Sample:
 
 @dataclass(frozen=True)
 class GoalDraw:
-    """A drawn goal: where it is, whether it is a negative, and its distance label in waypoint steps."""
+    """A drawn goal: where it is, whether it is a negative, and its distance label in waypoint steps;
+    ``cross_drive``: taken from another drive that passed the sample's place (``data/cross_drive.py``)."""
 
     traj_index: int
     goal_time: int
     negative: bool
     distance: int
+    cross_drive: bool = False
 
 
 def build_samples_index(traj_lengths: Sequence[int], config: SamplingConfig,
@@ -167,8 +169,11 @@ def draw_window_goal(
 
 
 def action_mask(draw: GoalDraw, config: SamplingConfig) -> bool:
-    """Official action mask: ``min_action_distance < distance < max_action_distance`` and not negative."""
+    """Official action mask: ``min_action_distance < distance < max_action_distance`` and not negative; never
+    for a cross-drive goal (that drive may turn off after the place: the sample's own future does not lead to
+    it)."""
     return (
         not draw.negative
+        and not draw.cross_drive
         and config.min_action_distance < draw.distance < config.max_action_distance
     )
