@@ -78,6 +78,8 @@ def test_loader_reads_collection(dataset, meta):
     frames = trajs[0].frames
     assert frames.shape[1:] == (64, 85, 3) and frames.std() > 15
     assert trajs[0].info["route"] and trajs[0].metric_waypoint_spacing == meta["metric_waypoint_spacing"]
+    # the drives of a collection share their town's world frame, and say so (data.cross_drive pairs them)
+    assert {t.info["town"] for t in trajs} == {"target"}
 
 
 def test_all_commands_and_recoveries_occur(meta):
