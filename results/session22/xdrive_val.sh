@@ -18,3 +18,6 @@ for model in "xdrive0.5 $M/model.pt" "s20img outputs/s20/test/image_finetune_act
   "$PY" -m vint_adapt.navigation.replay outputs/s21/maps/val_s20img --checkpoint $2 --drives "$drives" --every 8 \
     --variants window belief belief:temperature=4 belief:temperature=8 --out results/session22/replay_val_$1.json
 done
+# the same recipe without cross-drive goals on the same backbone, machine and seed (the baseline for the val row)
+"$PY" -m vint_adapt +study=s8_adapt seed=0 task=image_finetune data.hours=0.06 data.max_dist_cat=8 \
+  data.max_action_distance=5 eval.goal_horizon_s=0.75 task.skip_done=true hydra.run.dir=outputs/s22/val/image_finetune_s0
