@@ -163,3 +163,8 @@ bash results/session21/test_rows.sh
 bash results/session21/val_rows.sh
 # session 21 (issue 19): the chain at the policy's goal spacing on val, and the localisation replay (belief filter)
 bash results/session21/nav_val.sh
+
+# session 22 (issue 18): the 1-target-trajectory points in the test town, recipe against scratch (routing, images)
+bash results/session22/test_1traj.sh
+# session 22 (issue 19): the image recipe with cross-drive goals on val, its baseline, and their localisation replay
+bash results/session22/xdrive_val.sh
