@@ -374,9 +374,9 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     log.info(f"{cfg.task.name}: {n_trainable:,} of {n_total:,} parameters trainable "
              f"({100 * n_trainable / max(1, n_total):.2f} %); {len(train)} train trajectories "
              f"({hours_of(train):.3f} h), {len(datamodule.train_set)} samples")
-    if datamodule.train_set.matches is not None:
+    if datamodule.train_set.cross_drive_matches is not None:
         log.info(f"data.cross_drive={cfg.data.cross_drive}: another drive of the town passed "
-                 f"{datamodule.train_set.matches.coverage():.0%} of the training frames")
+                 f"{datamodule.train_set.cross_drive_matches.coverage():.0%} of the training frames")
     if not val:
         log.warning("the datasets have no test split: validation is skipped, 'best' follows the training loss")
     if resume:

@@ -83,13 +83,13 @@ class ViNTDataset(Dataset):
         self.history_dropout = check_strength(history_dropout, "data.history_dropout")
         # data.cross_drive: positive image goals from another drive of the town, with this probability
         self.cross_drive = check_strength(cross_drive, "data.cross_drive")
-        self.matches = None
+        self.cross_drive_matches = None
         if self.cross_drive:
             if not task.cross_drive_goals:
                 raise ValueError(f"data.cross_drive: the '{task.name}' goal has no meaning on another drive "
                                  "(only image goals do); set data.cross_drive=0")
-            self.matches = CrossDriveMatches(self.trajectories, cross_drive_radius_m)
-            if self.matches.coverage() == 0.0:
+            self.cross_drive_matches = CrossDriveMatches(self.trajectories, cross_drive_radius_m)
+            if self.cross_drive_matches.coverage() == 0.0:
                 raise ValueError("data.cross_drive: no two drives of a town pass the same place (or the trajectories "
                                  "carry no info['town'], as a dataset outside the simulator's collections does); "
                                  "set data.cross_drive=0")
@@ -127,8 +127,8 @@ class ViNTDataset(Dataset):
         traj = self.trajectories[sample.traj_index]
         rng = sample_rng(self.seed, epoch, index)
         draw = self.task.draw_goal(rng, sample, self.trajectories, self.goals_index, cfg)
-        if self.matches is not None and not draw.negative and rng.random() < self.cross_drive:
-            draw = self.matches.goal(rng, sample, draw, self.trajectories) or draw
+        if self.cross_drive_matches is not None and not draw.negative and rng.random() < self.cross_drive:
+            draw = self.cross_drive_matches.goal(rng, sample, draw, self.trajectories) or draw
 
         spacing = cfg.waypoint_spacing
         context_times = np.arange(
