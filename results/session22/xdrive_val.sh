@@ -11,7 +11,7 @@ set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
 IMAGE="+study=s8_adapt task=image_finetune data.hours=0.06 data.max_dist_cat=8 data.max_action_distance=5
-  eval.goal_horizon_s=0.75 task.skip_done=true"
+  eval.goal_horizon_s=0.75 task.skip_done=true task.resume=auto"
 for seed in 0 1; do
   "$PY" -m vint_adapt $IMAGE seed=$seed data.cross_drive=0.5 hydra.run.dir=outputs/s22/val/image_finetune_xdrive0.5_s$seed
   "$PY" -m vint_adapt $IMAGE seed=$seed hydra.run.dir=outputs/s22/val/image_finetune_s$seed
