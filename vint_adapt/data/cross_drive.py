@@ -22,6 +22,7 @@ import numpy as np
 
 from vint_adapt.data.sampling import GoalDraw, Sample
 from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.geometry import wrap_angle
 
 NONE = -1  # no frame of that drive passed here
 
@@ -38,20 +39,23 @@ class CrossDriveMatches:
         for index, trajectory in enumerate(trajectories):
             if trajectory.info.get("town") is not None:
                 towns[str(trajectory.info["town"])].append(index)
-        # per trajectory: the other drives of its town and, per frame, each one's matching frame (NONE if none)
+        # per trajectory: the other drives of its town, their lengths and, per frame, each one's matching frame
+        # (NONE if none)
         self.others: list[np.ndarray] = [np.zeros(0, dtype=np.int64) for _ in trajectories]
+        self.other_lengths: list[np.ndarray] = [np.zeros(0, dtype=np.int64) for _ in trajectories]
         self.frames: list[np.ndarray] = [np.zeros((len(t), 0), dtype=np.int64) for t in trajectories]
         for members in towns.values():
             for i in members:
                 others = np.array([j for j in members if j != i], dtype=np.int64)
                 self.others[i] = others
+                self.other_lengths[i] = np.array([len(trajectories[j]) for j in others], dtype=np.int64)
                 self.frames[i] = (np.stack([self._match(trajectories[i], trajectories[j]) for j in others], axis=1)
                                   if len(others) else np.zeros((len(trajectories[i]), 0), dtype=np.int64))
 
     def _match(self, here: Trajectory, there: Trajectory) -> np.ndarray:
         """Per frame of ``here``: the frame of ``there`` nearest its pose within the radius and turn, else NONE."""
         gap = np.linalg.norm(here.position[:, None, :] - there.position[None, :, :], axis=-1)
-        turn = np.abs(np.angle(np.exp(1j * (there.yaw[None, :] - here.yaw[:, None]))))
+        turn = np.abs(wrap_angle(there.yaw[None, :] - here.yaw[:, None]))
         gap = np.where(turn <= self.max_turn, gap, np.inf)
         nearest = gap.argmin(axis=1)
         return np.where(gap[np.arange(len(here)), nearest] <= self.radius_m, nearest, NONE)
@@ -62,14 +66,12 @@ class CrossDriveMatches:
         matched = sum(int((f != NONE).any(axis=1).sum()) for f in self.frames)
         return matched / total if total else 0.0
 
-    def goal(self, rng: np.random.Generator, sample: Sample, draw: GoalDraw,
-             trajectories: Sequence[Trajectory]) -> GoalDraw | None:
+    def goal(self, rng: np.random.Generator, sample: Sample, draw: GoalDraw) -> GoalDraw | None:
         """The same-drive positive ``draw`` of ``sample`` moved to another drive that passed the sample's place
         and went on at least as far; None when no drive did (the caller keeps ``draw``)."""
         offset = draw.goal_time - sample.curr_time
         matched = self.frames[sample.traj_index][sample.curr_time]
-        lengths = np.array([len(trajectories[j]) for j in self.others[sample.traj_index]], dtype=np.int64)
-        usable = np.flatnonzero((matched != NONE) & (matched + offset < lengths))
+        usable = np.flatnonzero((matched != NONE) & (matched + offset < self.other_lengths[sample.traj_index]))
         if not len(usable):
             return None
         pick = usable[rng.integers(0, len(usable))]

@@ -10,7 +10,7 @@ from torch.utils.data import Dataset
 
 from vint_adapt.data.augment import check_strength, mirror_item
 from vint_adapt.data.cross_drive import CrossDriveMatches
-from vint_adapt.data.labels import action_labels, goal_in_ego_frame
+from vint_adapt.data.labels import action_labels, goal_in_ego_frame, label_normalizer
 from vint_adapt.data.sampling import (
     SamplingConfig,
     action_mask,
@@ -128,7 +128,7 @@ class ViNTDataset(Dataset):
         rng = sample_rng(self.seed, epoch, index)
         draw = self.task.draw_goal(rng, sample, self.trajectories, self.goals_index, cfg)
         if self.cross_drive_matches is not None and not draw.negative and rng.random() < self.cross_drive:
-            draw = self.cross_drive_matches.goal(rng, sample, draw, self.trajectories) or draw
+            draw = self.cross_drive_matches.goal(rng, sample, draw) or draw
 
         spacing = cfg.waypoint_spacing
         context_times = np.arange(
@@ -153,9 +153,9 @@ class ViNTDataset(Dataset):
             goal_pos = np.zeros(2)
         elif draw.cross_drive:  # the other drive's goal pose, in this sample's ego frame
             other = self.trajectories[draw.traj_index]
-            normalizer = traj.metric_waypoint_spacing * spacing if self.normalize else 1.0
             goal_pos = goal_in_ego_frame(traj.position[sample.curr_time], traj.yaw[sample.curr_time],
-                                         other.position[draw.goal_time], normalizer)
+                                         other.position[draw.goal_time],
+                                         label_normalizer(traj.metric_waypoint_spacing, spacing, self.normalize))
         goal = self.task.training_goal(draw, self.trajectories, goal_pos)
 
         item = {

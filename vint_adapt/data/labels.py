@@ -23,6 +23,11 @@ def goal_in_ego_frame(
     return to_robot_frame(np.asarray(goal, dtype=np.float64), origin, float(yaw)) / float(normalizer)
 
 
+def label_normalizer(metric_waypoint_spacing: float, waypoint_spacing: int, normalize: bool = True) -> float:
+    """What label positions are divided by: ``metric_waypoint_spacing * waypoint_spacing``, or 1 (metres)."""
+    return metric_waypoint_spacing * waypoint_spacing if normalize else 1.0
+
+
 def action_labels(
     positions: np.ndarray,
     yaw: np.ndarray,
@@ -59,7 +64,7 @@ def action_labels(
         poses = np.concatenate([poses, np.repeat(poses[-1:], missing, axis=0)], axis=0)
         yaws = np.concatenate([yaws, np.repeat(yaws[-1:], missing)])
 
-    normalizer = metric_waypoint_spacing * waypoint_spacing if normalize else 1.0
+    normalizer = label_normalizer(metric_waypoint_spacing, waypoint_spacing, normalize)
     waypoints = goal_in_ego_frame(poses[0], yaws[0], poses[1:], normalizer)
     goal_pos = goal_in_ego_frame(poses[0], yaws[0], positions[min(goal_time, num_frames - 1)], normalizer)
 

@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.geometry import wrap_angle
 from vint_adapt.navigation.topomap import TopoMap
 
 
@@ -195,7 +196,7 @@ def map_distance(topomap: TopoMap, position: np.ndarray, yaw: np.ndarray) -> np.
     that leaves the mapped roads cannot be localised there by any rule, so the replay scores those steps apart."""
     pose = topomap.pose
     gap = np.linalg.norm(pose[None, :, :2] - np.asarray(position, dtype=float)[:, None], axis=-1)
-    turn = np.abs(np.angle(np.exp(1j * (pose[None, :, 2] - np.asarray(yaw, dtype=float)[:, None]))))
+    turn = np.abs(wrap_angle(pose[None, :, 2] - np.asarray(yaw, dtype=float)[:, None]))
     return np.where(turn < np.pi / 2, gap, np.inf).min(axis=1, initial=np.inf)
 
 

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from vint_adapt.data.trajectory import Trajectory
+from vint_adapt.geometry import wrap_angle
 
 FORMAT = "vint_adapt.topomap"
 VERSION = 1
@@ -143,7 +144,7 @@ class PoseDistance:
         delta = b[:, :2] - a[:, :2]
         ahead = delta[:, 0] * np.cos(a[:, 2]) + delta[:, 1] * np.sin(a[:, 2])
         side = -delta[:, 0] * np.sin(a[:, 2]) + delta[:, 1] * np.cos(a[:, 2])
-        turn = np.abs((b[:, 2] - a[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+        turn = np.abs(wrap_angle(b[:, 2] - a[:, 2]))
         reachable = (ahead > 0) & (np.abs(side) <= self.lateral) & (turn <= self.max_turn)
         return np.where(reachable, ahead / self.step, np.inf)
 
