@@ -173,6 +173,14 @@ def test_skip_done_returns_a_finished_run_and_refuses_another(workspace: Path, t
     other = run_cli(*job, "task.skip_done=true", "eval.max_steps=5", cwd=workspace, check=False)
     assert other.returncode != 0 and "eval.max_steps (4 there, 5 now)" in other.stderr
     assert _files(run_dir)["summary.json"] == before["summary.json"]
+    # a run made before a setting existed (its record lacks it) ran with that setting's default
+    record = json.loads((run_dir / "record.json").read_text())
+    del record["config.data.cross_drive"]
+    write_text(run_dir / "record.json", json.dumps(record))
+    older = run_cli(*job, "task.skip_done=true", cwd=workspace)
+    assert "already holds this run, finished" in older.stderr + older.stdout
+    newer = run_cli(*job, "task.skip_done=true", "data.cross_drive=0.5", cwd=workspace, check=False)
+    assert newer.returncode != 0 and "data.cross_drive (0.0, its default, there, 0.5 now)" in newer.stderr
 
 
 # ------------------------------------------------------------------------------------------------- resume

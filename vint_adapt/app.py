@@ -10,7 +10,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.atomic import write_json
-from vint_adapt.config import validate
+from vint_adapt.config import Config, validate
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +50,7 @@ HOW_NOT_WHAT = ("task.resume", "task.skip_done", "task.overwrite", "paths.", "lo
 
 def finished_run(cfg: DictConfig, out: Path) -> dict[str, Any] | None:
     """The summary of the finished run ``out`` holds when its record's configuration is ``cfg``'s (up to
-    :data:`HOW_NOT_WHAT`); None when the folder holds no finished run; a RunFolderError naming the settings
+    :data:`HOW_NOT_WHAT`; a setting newer than the run matches at its schema default); None when the folder holds no finished run; a RunFolderError naming the settings
     that differ when it holds another one."""
     import json
 
@@ -61,11 +61,14 @@ def finished_run(cfg: DictConfig, out: Path) -> dict[str, Any] | None:
     if record is None or not (out / "summary.json").is_file():
         return None
     current = flatten(OmegaConf.to_container(cfg, resolve=True), "config.")
-    stored = {key: value for key, value in record.items() if key.startswith("config.")}
+    recorded = {key: value for key, value in record.items() if key.startswith("config.")}
+    # a run made before a setting existed ran with its default: a setting it lacks matches at the schema default
+    stored = flatten(OmegaConf.to_container(OmegaConf.structured(Config)), "config.") | recorded
     differ = sorted(key[len("config."):] for key in set(current) | set(stored)
                     if current.get(key) != stored.get(key) and not key[len("config."):].startswith(HOW_NOT_WHAT))
     if differ:
-        shown = ", ".join(f"{key} ({stored.get('config.' + key)!r} there, {current.get('config.' + key)!r} now)"
+        there = lambda key: f"{stored.get(key)!r}{'' if key in recorded else ', its default,'} there"  # noqa: E731
+        shown = ", ".join(f"{key} ({there('config.' + key)}, {current.get('config.' + key)!r} now)"
                           for key in differ[:6])
         raise RunFolderError(f"task.skip_done: {out} holds a finished run of other settings: {shown}"
                              f"{' ...' if len(differ) > 6 else ''}; write this run elsewhere (hydra.run.dir=) or "
