@@ -15,6 +15,7 @@ import pytest
 from tests.conftest import TINY, run_cli
 from vint_adapt.results import (
     COLUMNS,
+    DATA_OPTIONS,
     EVAL_METRICS,
     PAPER_COLUMNS,
     JobSkippedWarning,
@@ -88,6 +89,7 @@ def test_basic_sweep_collects_into_one_row_per_job(sweep: Path, tmp_path: Path, 
     shutil.copytree(Path(rows[0]["job_dir"]), legacy, ignore=shutil.ignore_patterns("record.json", "checkpoints"))
     (legacy_row,) = collect_rows([legacy])
     assert legacy_row["family"] == rows[0]["family"] and legacy_row["success"] == pytest.approx(rows[0]["success"])
+    assert {key: legacy_row[key] for key in DATA_OPTIONS} == dict.fromkeys(DATA_OPTIONS, 0.0)  # their defaults
     assert {r["task"]: r["lr"] for r in rows} == {"gps_adapt": 1e-4, "scratch": 5e-4}  # the recipes' lrs
     assert all(r["adapter_lr"] is None and r["colour_jitter"] == 0.0 for r in rows)
     backbones = {r["task"]: r["backbone"] for r in rows}  # which pretrained checkpoint a row adapted

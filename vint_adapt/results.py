@@ -44,17 +44,19 @@ NOTEBOOK = REPO / "notebooks" / "analysis.ipynb"
 DEFAULT_CSV = Path("results") / "table.csv"
 PLOT_NAME = "success_vs_data.png"
 
+# the training-data options a row shows, by their ``data.*`` names (:func:`data_options`), with their words in
+# a recipe's short description (:func:`recipe_tag`); a new augmentation or goal option is one entry here
+DATA_OPTIONS = {"colour_jitter": "jitter", "mirror": "mirror", "history_dropout": "history dropout",
+                "cross_drive": "cross-drive goals"}
 # the distance head on the training run's validation split (runs made before these were logged: empty)
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "cross_drive",
-    "train_env", "data_hours", "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town",
-    "camera", "goal_pace", "goal_lead_s", "goal_window_s", "command_rule", "episodes",
-    "success", "in_lane",
-    "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress", "centre_in_lane",
-    "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds",
-    "global_steps", "trainable_params",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, "train_env", "data_hours", "data_fraction",
+    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
+    "goal_window_s", "command_rule", "episodes", "success", "in_lane", "collision_rate", "offroad_rate",
+    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
+    *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds", "global_steps", "trainable_params",
     "total_params",
 )
 # what an evaluation was made in besides its town: the camera the town was seen through, the goal pace and the
@@ -71,9 +73,7 @@ SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
-    "lr", "adapter_lr", "adapter_only_steps", "colour_jitter", "mirror", "history_dropout", "cross_drive",
-    "data_hours",
-    "data_fraction", "pool_hours",
+    "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
     "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
@@ -205,10 +205,7 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
                 model if family == "Pretraining" else None),
             "freeze": "+".join(setting("task.freeze") or []), "lora": bool(setting("lora.enabled")),
             "lr": setting("optim.lr"), "adapter_lr": setting("optim.adapter_lr"),
-            "adapter_only_steps": setting("optim.adapter_only_steps"), "colour_jitter": setting("data.colour_jitter"),
-            "mirror": setting("data.mirror") or 0.0,  # 0 for runs made before the option existed
-            "history_dropout": setting("data.history_dropout") or 0.0,  # likewise
-            "cross_drive": setting("data.cross_drive") or 0.0,  # likewise
+            "adapter_only_steps": setting("optim.adapter_only_steps"), **data_options(setting),
             "train_env": "+".join(map(str, towns)) if towns else setting("env.name"),
             "data_hours": setting("data.hours"), "data_fraction": setting("data.fraction"),
             "pool_hours": setting("data.pool_hours"), "train_hours": trained.get("train.train_hours"),
@@ -294,10 +291,7 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "pool_hours": _get(cfg, "data.pool_hours"), "lr": _get(cfg, "optim.lr"),
         "adapter_lr": _get(cfg, "optim.adapter_lr"),
         "adapter_only_steps": adapter_only_steps,
-        "colour_jitter": _get(cfg, "data.colour_jitter", 0.0),  # 0 for runs made before the option existed
-        "mirror": 0.0,  # runs without a record were made before data.mirror existed
-        "history_dropout": 0.0,  # and before data.history_dropout
-        "cross_drive": 0.0,  # and data.cross_drive
+        **data_options(lambda key: _get(cfg, key)),
     } if kind == "train" else {}
     model = _model_of(job, summary, evaluation)
     if kind == "train":  # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
@@ -319,6 +313,15 @@ def job_row(job: Path) -> dict[str, Any] | None:
         "total_params": summary.get("total_params"),
     }
     return {key: row.get(key) for key in COLUMNS}
+
+
+def data_options(setting: Callable[[str], Any]) -> dict[str, Any]:
+    """The :data:`DATA_OPTIONS` of a run, from ``setting("data.<name>")``; a run made before an option existed
+    ran at its default (:class:`~vint_adapt.config.DataConfig`'s), as ``task.skip_done`` also reads it."""
+    from vint_adapt.config import DataConfig
+
+    values = {key: setting(f"data.{key}") for key in DATA_OPTIONS}
+    return {key: getattr(DataConfig, key) if value is None else value for key, value in values.items()}
 
 
 def evaluation_domain(evaluation: dict[str, Any]) -> dict[str, Any]:
@@ -549,14 +552,7 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
         parts.append(f"commands by {row['command_rule']}")
     if row.get("adapter_lr") is not None and row["adapter_lr"] != row["lr"]:
         parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
-    if row.get("colour_jitter"):
-        parts.append(f"jitter {_short_number(row['colour_jitter'])}")
-    if row.get("mirror"):
-        parts.append(f"mirror {_short_number(row['mirror'])}")
-    if row.get("history_dropout"):
-        parts.append(f"history dropout {_short_number(row['history_dropout'])}")
-    if row.get("cross_drive"):
-        parts.append(f"cross-drive goals {_short_number(row['cross_drive'])}")
+    parts += [f"{words} {_short_number(row[key])}" for key, words in DATA_OPTIONS.items() if row.get(key)]
     return ", ".join(parts)
 
 
