@@ -168,3 +168,8 @@ bash results/session21/nav_val.sh
 bash results/session22/test_1traj.sh
 # session 22 (issue 19): the image recipe with cross-drive goals on val, its baseline, and their localisation replay
 bash results/session22/xdrive_val.sh
+
+# session 23 (issue 18): a whole-model routing recipe at 1 target trajectory chosen on val (command_adapt against
+# command_frozen_encoder, seeds 0-1), then its test rows (seeds 0-2, against session 22's 1-trajectory scratch)
+bash results/session23/routing_1traj_val.sh
+python -m vint_adapt -m +experiment=s23_test_1traj_routing
