@@ -10,8 +10,10 @@ from tests.conftest import compose_config
 from vint_adapt.config import validate
 from vint_adapt.data import ViNTDataset
 from vint_adapt.data.cross_drive import NONE, CrossDriveMatches
+from vint_adapt.data.sampling import TrainingVariation
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.registry import get_task
+from vint_adapt.training.datamodule import ViNTDataModule
 
 STEP = 2.0  # metres a frame
 
@@ -47,7 +49,7 @@ def test_cross_drive_items_take_the_other_drives_frame_ahead_with_the_same_label
     drives = [_drive("a", 0.0, 40, seed=1), _drive("b", 1.0, 40, seed=2)]  # the same road, 1 m apart
     task = get_task("image")()
     plain = ViNTDataset(drives, task, seed=5)
-    crossed = ViNTDataset(drives, task, seed=5, cross_drive=1.0)
+    crossed = ViNTDataset(drives, task, seed=5, variation=TrainingVariation(cross_drive=1.0))
     seen = 0
     for index in range(len(plain)):
         sample, reference, item = plain.samples[index], plain[index], crossed[index]
@@ -73,9 +75,22 @@ def test_cross_drive_items_take_the_other_drives_frame_ahead_with_the_same_label
 def test_cross_drive_needs_image_goals_and_drives_of_one_town_and_is_bounded() -> None:
     drives = [_drive("a", 0.0, 40, seed=1), _drive("b", 1.0, 40, seed=2)]
     with pytest.raises(ValueError, match="'position' goal has no meaning on another drive"):
-        ViNTDataset(drives, get_task("position")(), cross_drive=0.5)
+        ViNTDataset(drives, get_task("position")(), variation=TrainingVariation(cross_drive=0.5))
     lone = [_drive("a", 0.0, 40, town=None, seed=1), _drive("b", 1.0, 40, town=None, seed=2)]
     with pytest.raises(ValueError, match=r"carry no info\['town'\]"):
-        ViNTDataset(lone, get_task("image")(), cross_drive=0.5)
+        ViNTDataset(lone, get_task("image")(), variation=TrainingVariation(cross_drive=0.5))
     with pytest.raises(ValueError, match=r"data.cross_drive must be in \[0, 1\], got 2"):
         validate(compose_config("task=image_finetune", "data.cross_drive=2"))
+
+
+def test_the_training_variation_is_read_from_the_data_config_and_reaches_training_items_only() -> None:
+    cfg = compose_config("task=image_finetune", "data.cross_drive=0.5", "data.mirror=0.25",
+                         "data.history_dropout=0.1", "data.cross_drive_radius_m=3")
+    assert TrainingVariation.from_config(cfg.data) == TrainingVariation(mirror=0.25, history_dropout=0.1,
+                                                                        cross_drive=0.5, cross_drive_radius_m=3.0)
+    assert TrainingVariation.from_config(compose_config("task=image_finetune").data) == TrainingVariation()
+    drives = [_drive("a", 0.0, 40, seed=1), _drive("b", 1.0, 40, seed=2)]
+    module = ViNTDataModule(drives, drives, get_task("image")(), ViNTDataset(drives, get_task("image")()).config,
+                            variation=TrainingVariation(cross_drive=1.0))
+    assert module.train_set.cross_drive == 1.0 and module.train_set.cross_drive_matches is not None
+    assert module.val_set.cross_drive == 0.0 and module.val_set.cross_drive_matches is None

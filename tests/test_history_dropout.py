@@ -9,6 +9,7 @@ import torch
 from tests.conftest import compose_config
 from vint_adapt.config import validate
 from vint_adapt.data import ViNTDataset
+from vint_adapt.data.sampling import TrainingVariation
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.registry import get_task
 from vint_adapt.training.datamodule import ViNTDataModule
@@ -23,7 +24,8 @@ def _drive(num_frames: int = 40) -> Trajectory:
 
 
 def _dataset(p: float) -> ViNTDataset:
-    return ViNTDataset([_drive()], get_task("image")(), seed=3, frame_offsets=[100], history_dropout=p)
+    return ViNTDataset([_drive()], get_task("image")(), seed=3, frame_offsets=[100],
+                       variation=TrainingVariation(history_dropout=p))
 
 
 def test_dropped_items_see_only_their_current_frame_and_keep_their_goal_and_labels() -> None:
@@ -46,7 +48,7 @@ def test_dropped_items_see_only_their_current_frame_and_keep_their_goal_and_labe
 
 def test_validation_items_keep_their_history_and_bad_strengths_are_named() -> None:
     module = ViNTDataModule([_drive()], [_drive()], get_task("position")(), ViNTDataset([_drive()], get_task(
-        "position")()).config, history_dropout=1.0)
+        "position")()).config, variation=TrainingVariation(history_dropout=1.0))
     item = module.val_set[0]
     assert not torch.equal(item["obs"][:3], item["obs"][-3:])
     assert torch.equal(module.train_set[0]["obs"][:3], module.train_set[0]["obs"][-3:])

@@ -8,6 +8,7 @@ import torch
 
 from tests.conftest import compose_config
 from vint_adapt.data import ViNTDataset
+from vint_adapt.data.sampling import TrainingVariation
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.model.feature_cache import compute_frame_features
 from vint_adapt.registry import get_task
@@ -40,7 +41,7 @@ def _frames(num_frames: int = 40, seed: int = 0, size: tuple[int, int] = (H, W))
 @pytest.mark.parametrize("task_name", ["position", "routing", "image"])
 def test_a_mirrored_left_turn_is_the_right_turn_seen_flipped(task_name: str) -> None:
     left = _arc(0.08, _frames())
-    mirrored = ViNTDataset([left], get_task(task_name)(), seed=3, mirror=1.0)
+    mirrored = ViNTDataset([left], get_task(task_name)(), seed=3, variation=TrainingVariation(mirror=1.0))
     right = ViNTDataset([_reflected(left)], get_task(task_name)(), seed=3)
     assert len(mirrored) == len(right) > 10
     turning = 0
@@ -61,7 +62,7 @@ def test_a_mirrored_left_turn_is_the_right_turn_seen_flipped(task_name: str) -> 
 def test_mirroring_is_drawn_per_item_and_leaves_the_goal_draws_alone() -> None:
     traj = _arc(0.05, _frames(60))
     plain = ViNTDataset([traj], get_task("position")(), seed=5)
-    half = ViNTDataset([traj], get_task("position")(), seed=5, mirror=0.5)
+    half = ViNTDataset([traj], get_task("position")(), seed=5, variation=TrainingVariation(mirror=0.5))
     flipped = []
     for index in range(len(plain)):
         a, b = plain[index], half[index]
@@ -77,7 +78,7 @@ def test_mirroring_is_drawn_per_item_and_leaves_the_goal_draws_alone() -> None:
 
 def test_mirrored_frames_get_rows_of_their_own_in_a_frame_table() -> None:
     train = [_arc(0.05, _frames(30, 1), "a"), _arc(-0.02, _frames(30, 2), "b")]
-    module = ViNTDataModule(train, [], get_task("position")(), _sampling(), mirror=1.0)
+    module = ViNTDataModule(train, [], get_task("position")(), _sampling(), variation=TrainingVariation(mirror=1.0))
     item = module.train_set[0]
     plain = ViNTDataModule(train, [], get_task("position")(), _sampling()).train_set[0]
     assert torch.equal(item["obs_index"], plain["obs_index"] + 60)  # past both trajectories' 60 frames
@@ -110,8 +111,8 @@ def test_the_frozen_encoder_table_holds_the_flipped_frames_features() -> None:
     flipped = compute_frame_features(model.obs_encoder, np.ascontiguousarray(train[0].frames[:, :, ::-1]))
     torch.testing.assert_close(table[24:], flipped)
     # a mirrored item's rows point at the features of exactly the frames it shows
-    module = ViNTDataModule(train, val, get_task("position")(), _sampling(), frame_offsets=offsets, mirror=1.0,
-                            mirror_offset=mirror_offset)
+    module = ViNTDataModule(train, val, get_task("position")(), _sampling(), frame_offsets=offsets,
+                            variation=TrainingVariation(mirror=1.0), mirror_offset=mirror_offset)
     item = module.train_set[0]
     shown = item["obs"].reshape(-1, 3, *size).permute(0, 2, 3, 1).numpy()
     torch.testing.assert_close(table[item["obs_index"]], compute_frame_features(model.obs_encoder, shown))
@@ -134,6 +135,6 @@ def test_a_goal_that_cannot_be_mirrored_and_a_bad_probability_are_refused_by_nam
     assert not Opaque().can_mirror and all(get_task(name)().can_mirror for name in ("position", "routing", "image"))
     ViNTDataset([traj], Opaque())  # fine without mirroring
     with pytest.raises(ValueError, match="'opaque' goal cannot be mirrored.*data.mirror=0"):
-        ViNTDataset([traj], Opaque(), mirror=0.5)
+        ViNTDataset([traj], Opaque(), variation=TrainingVariation(mirror=0.5))
     with pytest.raises(ValueError, match="data.mirror must be a number in \\[0, 1\\]"):
-        ViNTDataset([traj], get_task("position")(), mirror=1.5)
+        ViNTDataset([traj], get_task("position")(), variation=TrainingVariation(mirror=1.5))

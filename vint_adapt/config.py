@@ -15,7 +15,7 @@ from typing import Any, Callable, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
-from vint_adapt.data.sampling import GoalSampling
+from vint_adapt.data.sampling import GoalSampling, TrainingVariation
 from vint_adapt.evaluation.settings import EvalConfig
 from vint_adapt.model.config import ARCHITECTURES, FREEZE_GROUPS, IMAGE_SIZE, LoraSettings, ViNTConfig
 
@@ -110,8 +110,9 @@ class LoraConfig(LoraSettings):
 
 
 @dataclass
-class DataConfig(GoalSampling):
-    """Which driving data to use and how ViNT samples are drawn from it (the draw: :class:`GoalSampling`)."""
+class DataConfig(TrainingVariation, GoalSampling):
+    """Which driving data to use and how ViNT samples are drawn from it (the draw: :class:`GoalSampling`; how
+    training items are varied: :class:`TrainingVariation`)."""
 
     towns: List[str] = field(default_factory=list)  # env configs to read; empty = the selected env
     root: Optional[str] = None  # an existing official-layout dataset instead of collected towns
@@ -129,20 +130,6 @@ class DataConfig(GoalSampling):
     feature_cache: bool = True  # a frozen observation encoder runs once per frame, not once per step
     skip_perturbed: bool = True  # no samples whose action label covers an injected steering perturbation
     colour_jitter: float = 0.0  # 0..1: random per-sample colour transform of training frames (data/augment.py)
-    # 0..1: the probability a training sample is mirrored left-right, frames, labels and goal alike
-    # (data/augment.py: mirror_item); lane keeping is symmetric, a bias learnt from a few drives is not
-    mirror: float = 0.0
-    # 0..1: the probability a training sample's past context frames are all replaced by its current frame
-    # (ChauffeurNet's past-motion dropout): a policy that sees its past motion can predict the future by
-    # continuing it and never learn to read its lane offset from the current frame (results/README.md,
-    # session 18, the offset probe). Evaluation always gives the real history.
-    history_dropout: float = 0.0
-    # 0..1: the probability a positive image goal is taken from another drive of the town that passed the
-    # sample's place within cross_drive_radius_m (data/cross_drive.py): within one drive context and goal show
-    # the same traffic, so the distance head can learn traffic continuity instead of the place, which a map
-    # built from another drive needs (issue 19). Those samples train the distance head only
-    cross_drive: float = 0.0
-    cross_drive_radius_m: float = 2.0
     # the camera of every town this run collects, reads and (after training) drives: topdown | forward; null =
     # each town's own. model.pt records it, and evaluating that model renders any town with it
     camera: Optional[str] = None

@@ -20,7 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from vint_adapt.atomic import atomic_write, remove_temporaries, write_json, write_text
 from vint_adapt.checkpoint import CheckpointError
-from vint_adapt.data.sampling import SamplingConfig
+from vint_adapt.data.sampling import SamplingConfig, TrainingVariation
 from vint_adapt.datasets import hours_of, load_run_data, run_camera
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES, ViNT
 from vint_adapt.registry import get_task, make_task
@@ -361,9 +361,8 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
         window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,
-        skip_perturbed=cfg.data.skip_perturbed, mirror=cfg.data.mirror, mirror_offset=mirror_offset,
-        history_dropout=cfg.data.history_dropout, cross_drive=cfg.data.cross_drive,
-        cross_drive_radius_m=cfg.data.cross_drive_radius_m,
+        skip_perturbed=cfg.data.skip_perturbed, variation=TrainingVariation.from_config(cfg.data),
+        mirror_offset=mirror_offset,
     )
     module = ViNTModule(
         trainable, OmegaConf.to_object(cfg.optim), learn_angle=cfg.backbone.learn_angle, seed=cfg.seed,

@@ -13,6 +13,7 @@ from vint_adapt.data.cross_drive import CrossDriveMatches
 from vint_adapt.data.labels import action_labels, goal_in_ego_frame, label_normalizer
 from vint_adapt.data.sampling import (
     SamplingConfig,
+    TrainingVariation,
     action_mask,
     build_goals_index,
     build_samples_index,
@@ -35,12 +36,13 @@ class ViNTDataset(Dataset):
     ``[H, 4]`` (``[H, 2]`` without ``learn_angle``), ``action_mask`` float32 0/1, ``goal_pos`` float32
     ``[2]`` (zeros for negatives: the official value there is a meaningless current-trajectory pose).
 
-    With ``cross_drive`` p > 0 a positive image goal is, with probability p, taken from another drive of the
+    ``variation`` (:class:`~vint_adapt.data.sampling.TrainingVariation`; none by default) varies the items:
+    with ``cross_drive`` p > 0 a positive image goal is, with probability p, taken from another drive of the
     town that passed the sample's place (:class:`~vint_adapt.data.cross_drive.CrossDriveMatches`, within
-    ``cross_drive_radius_m``): same distance label, no action label.
-
-    With ``mirror`` p > 0 an item is mirrored left-right with probability p (:func:`~vint_adapt.data.augment.
-    mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored frames).
+    ``cross_drive_radius_m``): same distance label, no action label; with ``history_dropout`` p the past
+    context frames are the current one; with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
+    data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored
+    frames).
 
     Draws depend only on ``(seed, epoch, index)``. The epoch sits in shared memory, so
     :meth:`set_epoch` reaches DataLoader workers, persistent ones included.
@@ -57,11 +59,8 @@ class ViNTDataset(Dataset):
         seed: int = 0,
         frame_offsets: Sequence[int] | None = None,
         skip_perturbed: bool = True,
-        mirror: float = 0.0,
+        variation: TrainingVariation | None = None,
         mirror_offset: int | None = None,
-        history_dropout: float = 0.0,
-        cross_drive: float = 0.0,
-        cross_drive_radius_m: float = 2.0,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
@@ -71,7 +70,8 @@ class ViNTDataset(Dataset):
         self.task = task
         # data.mirror: items mirrored left-right with this probability (data/augment.py: mirror_item); their
         # frames' rows in the per-frame table are ``mirror_offset`` further on
-        self.mirror = check_strength(mirror, "data.mirror")
+        variation = variation or TrainingVariation()
+        self.mirror = check_strength(variation.mirror, "data.mirror")
         if self.mirror and not task.can_mirror:
             from vint_adapt.tasks.base import cannot_mirror_message
 
@@ -80,15 +80,15 @@ class ViNTDataset(Dataset):
             raise ValueError("data.mirror with a per-frame table needs mirror_offset, the mirrored frames' first row")
         self.mirror_offset = mirror_offset
         # data.history_dropout: items whose past context frames are all their current frame, with this probability
-        self.history_dropout = check_strength(history_dropout, "data.history_dropout")
+        self.history_dropout = check_strength(variation.history_dropout, "data.history_dropout")
         # data.cross_drive: positive image goals from another drive of the town, with this probability
-        self.cross_drive = check_strength(cross_drive, "data.cross_drive")
+        self.cross_drive = check_strength(variation.cross_drive, "data.cross_drive")
         self.cross_drive_matches = None
         if self.cross_drive:
             if not task.cross_drive_goals:
                 raise ValueError(f"data.cross_drive: the '{task.name}' goal has no meaning on another drive "
                                  "(only image goals do); set data.cross_drive=0")
-            self.cross_drive_matches = CrossDriveMatches(self.trajectories, cross_drive_radius_m)
+            self.cross_drive_matches = CrossDriveMatches(self.trajectories, variation.cross_drive_radius_m)
             if self.cross_drive_matches.coverage() == 0.0:
                 raise ValueError("data.cross_drive: no two drives of a town pass the same place (or the trajectories "
                                  "carry no info['town'], as a dataset outside the simulator's collections does); "

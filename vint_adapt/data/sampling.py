@@ -35,6 +35,33 @@ class GoalSampling:
     end_slack: int = 0
 
 
+@dataclass  # not frozen: the data.* config schema inherits it too
+class TrainingVariation:
+    """How training items are varied (validation items never are, so validation losses stay comparable).
+    Declared once: the ``data.*`` config schema inherits these fields; :class:`~vint_adapt.data.dataset.
+    ViNTDataset` applies them."""
+
+    # 0..1: the probability an item is mirrored left-right, frames, labels and goal alike (data/augment.py:
+    # mirror_item); lane keeping is symmetric, a bias learnt from a few drives is not
+    mirror: float = 0.0
+    # 0..1: the probability an item's past context frames are all replaced by its current frame (ChauffeurNet's
+    # past-motion dropout): a policy that sees its past motion can predict the future by continuing it and never
+    # learn to read its lane offset from the current frame (results/README.md, session 18, the offset probe).
+    # Evaluation always gives the real history.
+    history_dropout: float = 0.0
+    # 0..1: the probability a positive image goal is taken from another drive of the town that passed the
+    # item's place within cross_drive_radius_m (data/cross_drive.py): within one drive context and goal show
+    # the same traffic, so the distance head can learn traffic continuity instead of the place, which a map
+    # built from another drive needs (issue 19). Those items train the distance head only
+    cross_drive: float = 0.0
+    cross_drive_radius_m: float = 2.0
+
+    @classmethod
+    def from_config(cls, data: Any) -> "TrainingVariation":
+        """From a ``data`` config node (its :class:`TrainingVariation` fields)."""
+        return cls(**{f.name: float(getattr(data, f.name)) for f in fields(TrainingVariation)})
+
+
 @dataclass
 class SamplingConfig(GoalSampling):
     """:class:`GoalSampling` plus the model's context length and prediction horizon: all the samples index

@@ -12,7 +12,7 @@ import torch
 from torch.utils.data import DataLoader, Sampler
 
 from vint_adapt.data.dataset import ViNTDataset
-from vint_adapt.data.sampling import SamplingConfig
+from vint_adapt.data.sampling import SamplingConfig, TrainingVariation
 from vint_adapt.data.trajectory import Trajectory
 
 
@@ -111,18 +111,13 @@ class ViNTDataModule(pl.LightningDataModule):
         window_group: int = 1,
         learn_angle: bool = True,
         skip_perturbed: bool = True,
-        mirror: float = 0.0,
+        variation: TrainingVariation | None = None,
         mirror_offset: int | None = None,
-        history_dropout: float = 0.0,
-        cross_drive: float = 0.0,
-        cross_drive_radius_m: float = 2.0,
     ) -> None:
-        """``mirror``: the probability a training item is mirrored left-right (``data.mirror``; validation
-        items never are); ``mirror_offset``: with ``frame_offsets``, the first row of the mirrored training
-        frames in that table (by default they get rows past the training frames' own); ``history_dropout``: the
-        probability a training item's past frames are replaced by its current one (``data.history_dropout``);
-        ``cross_drive``: the probability a positive training image goal comes from another drive of the town
-        (``data.cross_drive``; validation goals never do, so validation losses stay comparable)."""
+        """``variation``: how training items are varied (``data.mirror``, ``data.history_dropout``,
+        ``data.cross_drive``; validation items never are); ``mirror_offset``: with ``frame_offsets``, the first
+        row of the mirrored training frames in that table (by default they get rows past the training frames'
+        own)."""
         super().__init__()
         # items carry their frames' rows in a table (the feature cache's, else one per split): shared frames
         # are found by them
@@ -130,9 +125,8 @@ class ViNTDataModule(pl.LightningDataModule):
         if mirror_offset is None and frame_offsets is None:
             mirror_offset = sum(len(t) for t in train)
         options = dict(learn_angle=learn_angle, skip_perturbed=skip_perturbed)
-        self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets, mirror=mirror,
-                                     mirror_offset=mirror_offset, history_dropout=history_dropout,
-                                     cross_drive=cross_drive, cross_drive_radius_m=cross_drive_radius_m, **options)
+        self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets,
+                                     variation=variation, mirror_offset=mirror_offset, **options)
         self.val_set = (ViNTDataset(val, task, sampling, seed=seed + 1, frame_offsets=val_offsets, **options)
                         if val else None)
         if len(self.train_set) == 0:
