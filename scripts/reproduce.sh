@@ -172,4 +172,10 @@ bash results/session22/xdrive_val.sh
 # session 23 (issue 18): a whole-model routing recipe at 1 target trajectory chosen on val (command_adapt against
 # command_frozen_encoder, seeds 0-1), then its test rows (seeds 0-2, against session 22's 1-trajectory scratch)
 bash results/session23/routing_1traj_val.sh
-python -m vint_adapt -m +experiment=s23_test_1traj_routing
+"$PY" -m vint_adapt -m +experiment=s23_test_1traj_routing
+
+# sessions 23-24 (issue 19): the shipped backbone pretrained on with cross-drive goals, and both distance heads in
+# the val localisation replay on the shipped backbone's val map
+bash results/session24/xdrive_pretrain.sh
+# session 24 (issue 20): the SimCLR encoder and its test rows (images, routing, GPS; 4 target trajectories, seed 0)
+bash results/session24/simclr_rows.sh

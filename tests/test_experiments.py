@@ -137,8 +137,10 @@ def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs
         paths = [job["checkpoint"]] if job["task"]["kind"] == "evaluate" and job["policy"] == "checkpoint" else []
         if job["task"]["kind"] == "train" and job["task"]["init"] == "pretrained" and job["backbone"]["checkpoint"]:
             paths.append(job["backbone"]["checkpoint"])
+        if job["task"]["kind"] == "train" and str(job["backbone"].get("encoder_init")).startswith("file:"):
+            paths.append(job["backbone"]["encoder_init"].removeprefix("file:"))
         for path in map(Path, paths):
-            source = str(path.parent if path.name == "model.pt" else path)
+            source = str(path.parent if path.name in ("model.pt", "encoder.pt") else path)
             assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
             writer = study[source][0]
             if name in order:
