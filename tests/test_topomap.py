@@ -143,6 +143,8 @@ def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_pa
     collection = load_topomap(learned).settings["dataset"]  # every drive of a collection: the map's own ones too
     everything = replay_variants(learned, str(tiny_backbone), ["window"], drives=collection)["window"]
     assert everything["drives"] > figures["drives"] and everything["steps"] > figures["steps"]
+    pixels = replay_variants(learned, "pixels", ["window"])["window"]  # the no-model baseline, same steps
+    assert pixels["steps"] == figures["steps"] and 0 <= pixels["within_2_nodes"] <= 1
     assert parse_variant("belief:jump=0.2") == ("belief", {"jump": 0.2})
     for bad in ("belief:radius=3", "window:temperature=2"):
         with pytest.raises(ValueError, match="variant"):
@@ -188,6 +190,25 @@ def test_localization_follows_a_drive_and_planning_follows_the_map() -> None:
     path = plan(graph, 0, len(topomap) - 1)
     assert path == list(range(len(topomap))) and plan(graph, len(topomap) - 1, 0) is None
     assert next_subgoal(path, distance_to_closest=5.0) == 0 and next_subgoal(path, distance_to_closest=1.0) == 1
+
+
+def test_the_pixel_baseline_finds_the_node_that_looks_the_same_and_no_more() -> None:
+    """Driven again with the map's own views (slightly noisy), comparing pixels localises every step; with views
+    of their own (random images, as two look-alike roads are to each other) it cannot."""
+    from vint_adapt.navigation.localize import Localizer, replay_localization
+    from vint_adapt.navigation.pixel_distance import PixelDistance
+
+    recorded = _drive("map", 0.0, 200, 6)  # 50 nodes 8 m apart: 5 of them lie within 2 spacings of a place
+    topomap = map_nodes([recorded], node_every=4, context_size=1)
+    noise = np.random.default_rng(1).integers(-6, 7, recorded.frames.shape)
+    again = Trajectory("again", np.clip(recorded.frames + noise, 0, 255).astype(np.uint8), recorded.position.copy(),
+                       recorded.yaw.copy(), 2.0, 4.0)
+    localizer = Localizer(PixelDistance(context_size=1), topomap, radius=len(topomap))
+    seen = replay_localization(localizer, again, every=4)
+    assert seen["within_2_nodes"] == 1.0 and seen["median_error_m"] == 0.0
+    unseen = replay_localization(localizer, _drive("other", 0.0, 200, 9), every=4)
+    assert unseen["within_2_nodes"] < 0.3
+    assert PixelDistance()(torch.zeros(2, 18, 64, 85), torch.zeros(2, 3, 64, 85))[1] is None
 
 
 def test_replay_scores_the_steps_off_the_mapped_roads_apart() -> None:

@@ -8,7 +8,8 @@ localises every ``--every``-th frame of the drives the map was not built from (t
 its ``settings.dataset`` names, as ``task=topomap`` replays them; or every drive of another collection of the
 same town, ``--drives``) and is scored against their recorded poses by
 :func:`~vint_adapt.navigation.localize.replay_localization`. Prints one line per variant; ``--out`` writes the
-pooled figures as JSON.
+pooled figures as JSON. ``--checkpoint pixels`` scores nodes by their pixels instead of a distance head
+(:mod:`vint_adapt.navigation.pixel_distance`): what the views alone tell apart.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
     from vint_adapt.evaluation.runner import resolve_checkpoint
     from vint_adapt.navigation.belief import tracking_localizer
     from vint_adapt.navigation.localize import Localizer, pool_replays, replay_localization
+    from vint_adapt.navigation.pixel_distance import PIXELS, PixelDistance
     from vint_adapt.navigation.topomap import load_topomap
     from vint_adapt.training.build import load_model
 
@@ -55,7 +57,10 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
             raise FileNotFoundError(f"{topomap_dir}: the map's collection ({dataset}) is not on this machine; "
                                     "rebuild the map with task=topomap, or give --drives <a collection of the town>")
         replayed = load_dataset(dataset, "test")
-    model = load_model(resolve_checkpoint(checkpoint))
+    if checkpoint == PIXELS:  # the no-model baseline (navigation/pixel_distance.py)
+        model = PixelDistance()
+    else:
+        model = load_model(resolve_checkpoint(checkpoint))
     parsed = [parse_variant(v) for v in variants]  # every variant checked before the first replay
     out = {}
     for text, (tracking, settings) in zip(variants, parsed):
@@ -73,7 +78,8 @@ def main(argv: list[str] | None = None) -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("topomap")
-    parser.add_argument("--checkpoint", required=True)
+    parser.add_argument("--checkpoint", required=True, help="a model with image goals, or 'pixels': the no-model "
+                        "baseline that compares the current frame's pixels with each node's image")
     parser.add_argument("--variants", nargs="+", default=["window", "belief"])
     parser.add_argument("--every", type=int, default=4, help="frames between localisations (4: once a second)")
     parser.add_argument("--radius", type=int, default=4, help="the window rule's hops (graph.radius)")
