@@ -368,3 +368,23 @@ def test_written_paths_inside_the_working_directory_are_relative(tmp_path, monke
     assert written["job_dir"] == "outputs/run" and written["model"] == "outputs/run/model.pt"
     assert written["backbone"] == "/elsewhere/model.pt"  # outside: kept as it is
     assert portable_path(None) is None and portable_path("rel/x") == "rel/x"
+
+
+def test_committed_tables_combine_with_each_other_keeping_the_evaluation_with_most_episodes(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+
+    def row(model, success, episodes, town="test"):
+        return {**{key: None for key in COLUMNS}, "job_dir": str(Path(model).parent), "model": model,
+                "kind": "train", "family": "Scratch", "method": "Scratch + GPS adapter", "goal": "position",
+                "data_hours": 0.06, "seed": 0, "success": success, "episodes": episodes, "eval_town": town}
+
+    first = write_csv([row("outputs/a/model.pt", 0.5, 10), row("outputs/b/model.pt", 0.7, 50)], tmp_path / "one.csv")
+    # a later session re-evaluated a with more episodes, and b in another town
+    second = write_csv([row("outputs/a/model.pt", 0.6, 50), row("outputs/b/model.pt", 0.2, 50, town="val")],
+                       tmp_path / "two.csv")
+    rows = collect_rows([first, second])
+    assert sorted((r["model"], r["eval_town"], r["success"]) for r in rows) == [
+        ("outputs/a/model.pt", "test", 0.6), ("outputs/b/model.pt", "test", 0.7), ("outputs/b/model.pt", "val", 0.2)]
+    assert paper_table(rows, town="test")[0]["Positions success"] == pytest.approx(0.65)
+    with pytest.raises(FileNotFoundError, match="no such table: .*missing.csv"):
+        collect_rows([first, tmp_path / "missing.csv"])

@@ -1,6 +1,6 @@
 """Collect sweep outputs into one tidy table, and the paper-style summaries of it.
 
-``python -m vint_adapt.results <dir> [<dir> ...] [--out results/table.csv] [--plot] [--notebook]``
+``python -m vint_adapt.results <dir or table.csv> [...] [--out results/table.csv] [--plot] [--notebook]``
 
 Every directory given is searched for job folders: a folder holding Hydra's ``.hydra/`` or a
 ``summary.json`` (a sweep's ``multirun/<time>/<n>/``, a single run's ``outputs/<task>/<time>/``). Hidden
@@ -439,18 +439,26 @@ def _training_row_of(checkpoint: Any) -> dict[str, Any] | None:
 
 
 def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
-    """One row per evaluated model and town found under ``roots`` (see the module docstring).
+    """One row per evaluated model and town found under ``roots`` (see the module docstring); a root that is
+    a ``.csv`` table this module wrote contributes its rows as they are (the committed tables of earlier
+    sessions, whose job folders are gone, combine with each other and with new jobs).
 
     A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
     training job's row; when the same model was evaluated in the same town and domain (camera, goal pace, lead)
     more than once, the evaluation with the most episodes is kept.
     """
-    rows = [row for row in (job_row(job) for job in find_job_dirs(roots)) if row is not None]
+    roots = [Path(root) for root in roots]
+    tables, folders = [r for r in roots if r.suffix == ".csv"], [r for r in roots if r.suffix != ".csv"]
+    for table in tables:
+        if not table.is_file():
+            raise FileNotFoundError(f"no such table: {table}")
+    rows = [row for row in (job_row(job) for job in find_job_dirs(folders)) if row is not None]
+    rows += [row for table in tables for row in read_csv(table)]
     best: dict[tuple, dict[str, Any]] = {}
     order: list[tuple] = []
     for index, row in enumerate(rows):
-        key = (_model_key(row["model"]), row["eval_town"], row["camera"], row["goal_pace"], row["goal_lead_s"]) \
-            if row["model"] and row["kind"] == "train" else ("row", index)
+        key = (_model_key(row["model"]), row["eval_town"], row.get("camera"), row.get("goal_pace"),
+               row.get("goal_lead_s")) if row.get("model") and row.get("kind") == "train" else ("row", index)
         if key not in best:
             order.append(key)
             best[key] = row
@@ -779,7 +787,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m vint_adapt.results",
         description="Collect sweep / run directories (job folders with summary.json) into one CSV table.",
     )
-    parser.add_argument("dirs", nargs="+", help="sweep directories, run directories or any tree holding them")
+    parser.add_argument("dirs", nargs="+", help="sweep directories, run directories or any tree holding them, "
+                        "or tables this command wrote (.csv), whose rows are combined with the rest")
     parser.add_argument("--out", default=str(DEFAULT_CSV), help=f"CSV to write (default {DEFAULT_CSV})")
     parser.add_argument("--plot", action="store_true", help=f"also write {PLOT_NAME} next to the CSV")
     parser.add_argument("--notebook", action="store_true",
