@@ -179,3 +179,4 @@ bash results/session23/routing_1traj_val.sh
 bash results/session24/xdrive_pretrain.sh
 # session 24 (issue 20): the SimCLR encoder and its test rows (images, routing, GPS; 4 target trajectories, seed 0)
 bash results/session24/simclr_rows.sh
+bash results/session24/shipped_study.sh
