@@ -3,7 +3,9 @@
 # information across drives? The shipped backbone trained on 2,000 steps with data.cross_drive=0.5 in the source
 # towns (+experiment=s23_pretrain_xdrive), then both heads, zero-shot, localising on the val map of the shipped
 # backbone (a node every 8 frames of the val collection's train split, shortcut edges from the shipped distance
-# head) over the 6 drives of another val collection (seed 1): results/session24/replay_val_{shipped,xdrive_pretrain}.json.
+# head) over the 6 drives of another val collection (seed 1), results/session24/replay_val_{shipped,xdrive_pretrain}.json,
+# and over the map's own held-out drive, which stays on the mapped roads (replay_val_heldout_*.json); beside
+# them the no-model pixel baseline (replay_val_pixels*.json, replay_val_heldout_pixels.json).
 # Run from the repository root; the session ran the pretraining beside another job (one thread each).
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
@@ -18,4 +20,13 @@ for model in "xdrive_pretrain outputs/s23/pretrain_xdrive/model.pt" "shipped vin
   set -- $model
   "$PY" -m vint_adapt.navigation.replay outputs/s24/maps/val_source80 --checkpoint $2 --drives "$drives" --every 8 \
     --variants window belief belief:temperature=4 belief:temperature=8 --out results/session24/replay_val_$1.json
+done
+"$PY" -m vint_adapt.navigation.replay outputs/s24/maps/val_source80 --checkpoint pixels --drives "$drives" --every 8 \
+  --variants window belief:temperature=8 --out results/session24/replay_val_pixels.json
+"$PY" -m vint_adapt.navigation.replay outputs/s24/maps/val_source80 --checkpoint pixels --drives "$drives" --every 8 \
+  --radius 1000 --variants window --out results/session24/replay_val_pixels_global.json
+for model in "xdrive_pretrain outputs/s23/pretrain_xdrive/model.pt" "shipped vint_adapt/weights/vint_source80.pt" "pixels pixels"; do
+  set -- $model
+  "$PY" -m vint_adapt.navigation.replay outputs/s24/maps/val_source80 --checkpoint $2 --every 4 \
+    --variants window belief belief:temperature=4 belief:temperature=8 --out results/session24/replay_val_heldout_$1.json
 done
