@@ -57,8 +57,10 @@ def replay_variants(topomap_dir: str | Path, checkpoint: str, variants: list[str
             raise FileNotFoundError(f"{topomap_dir}: the map's collection ({dataset}) is not on this machine; "
                                     "rebuild the map with task=topomap, or give --drives <a collection of the town>")
         replayed = load_dataset(dataset, "test")
-    if checkpoint == PIXELS:  # the no-model baseline (navigation/pixel_distance.py)
-        model = PixelDistance()
+    if checkpoint == PIXELS:  # the no-model baseline (navigation/pixel_distance.py), from the steps a model
+        # with the map's context would localise at (a replay starts once a full context is behind the car)
+        context = topomap.settings.get("context_size")
+        model = PixelDistance() if context is None else PixelDistance(context_size=int(context))
     else:
         model = load_model(resolve_checkpoint(checkpoint))
     parsed = [parse_variant(v) for v in variants]  # every variant checked before the first replay
