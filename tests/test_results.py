@@ -141,7 +141,8 @@ def test_notebook_renders_the_paper_table_and_the_plot(sweep: Path, tmp_path: Pa
     text = "\n".join(texts)
     assert "| Scratch |" in text and "| ViNT |" in text and all(c in text for c in PAPER_COLUMNS)
     assert "ViNT (pretrained) + GPS adapter" in text and "Scratch (image goals)" in text  # the per-job listing
-    assert str(plot) in text and images >= 1
+    assert f"plot saved to {plot.name}" in text and images >= 1
+    assert str(csv_path.parent) not in text  # a committed copy names no folder of the machine it ran on
 
 
 @pytest.mark.parametrize("init, freeze, lora, goal, adapter, family, method", [

@@ -775,9 +775,21 @@ def execute_notebook(csv_path: str | Path, out: str | Path | None = None, notebo
             os.environ.pop("RESULTS_CSV", None)
         else:
             os.environ["RESULTS_CSV"] = previous
+    _drop_machine_paths(nb, [csv_path.parent, REPO])
     out.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, out)
     return out
+
+
+def _drop_machine_paths(nb: Any, folders: Sequence[Path]) -> None:
+    """Make the executed notebook's printed outputs name files relative to ``folders`` (the CSV's, then the
+    repository): a committed copy holds no absolute path of the machine it ran on."""
+    prefixes = [f"{folder}{os.sep}" for folder in folders]
+    for cell in nb.cells:
+        for output in cell.get("outputs", []):
+            if isinstance(output.get("text"), str):
+                for prefix in prefixes:
+                    output["text"] = output["text"].replace(prefix, "")
 
 
 # ------------------------------------------------------------------------------------------------- CLI
