@@ -109,6 +109,13 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert tracked["policy_figures"]["tracking"] == "belief" and tracked["policy_figures"]["localizations"] == 32
     assert tracked["mean_route_length"] == pytest.approx(learned["mean_route_length"])
 
+    # the frame's pixels pick the node (the head's distance to it drives the subgoal rule), every step
+    pixels = _navigate(workspace, tmp_path / "pixels", model, f"topomap={val_map}", "graph.localize=pixels")
+    assert pixels["policy"] == "navigate (graph, pixels localisation)"
+    assert pixels["policy_figures"]["localize"] == "pixels" and pixels["policy_figures"]["localizations"] == 32
+    assert 0.0 <= pixels["policy_figures"]["localized_within_2_nodes"] <= 1.0
+    assert pixels["mean_route_length"] == pytest.approx(learned["mean_route_length"])
+
     # the official single-path deployment: a chain along each route (>= 120 m: a node every 16 m and the end)
     chain = _navigate(workspace, tmp_path / "chain", model, "graph.mode=route", "graph.localize=oracle")
     assert chain["policy"] == "navigate (route, oracle localisation)"

@@ -211,6 +211,37 @@ def test_the_pixel_baseline_finds_the_node_that_looks_the_same_and_no_more() -> 
     assert PixelDistance()(torch.zeros(2, 18, 64, 85), torch.zeros(2, 3, 64, 85))[1] is None
 
 
+def test_pixel_localisation_picks_the_node_by_its_pixels_and_asks_the_head_how_far() -> None:
+    """``graph.localize=pixels``: the node whose image the current frame looks like (an untrained head, which
+    rates every node alike, cannot tell), with the head's distance and waypoints towards that node (the policy's
+    own step to its image)."""
+    from vint_adapt.inference import ViNTPolicy
+    from vint_adapt.navigation.localize import Localizer
+    from vint_adapt.navigation.navigate import PixelLocalizer
+    from vint_adapt.navigation.pixel_distance import PixelDistance
+
+    torch.manual_seed(0)
+    recorded = _drive("map", 0.0, 80, 6)
+    topomap = map_nodes([recorded], node_every=4, context_size=1)
+    stepper = ViNTPolicy(ViNT(**SMALL).eval())
+    head = Localizer(stepper.model, topomap)
+    pixels = PixelLocalizer(Localizer(PixelDistance(context_size=1), topomap, radius=len(topomap)), head)
+    for node in (3, 11):
+        frame = int(topomap.frame[node])
+        for image in recorded.frames[frame - 1:frame + 1]:
+            tokens = stepper.observe(image)
+        found = pixels.localize(tokens, None)
+        assert found.node == node and list(found.candidates) == [node]
+        dist, actions = found.towards(node)
+        step_dist, step_actions = stepper.decide(head.node_images[node:node + 1])
+        assert found.distance == dist == pytest.approx(float(step_dist), abs=1e-3)
+        torch.testing.assert_close(actions, step_actions, rtol=1e-3, atol=1e-3)
+        assert found.towards(node + 1) is None  # only the picked node was scored by the head
+        # the stacked frames (a model with no stepper) pick the same node
+        stacked = normalize_frames(frames_to_channels(recorded.frames[frame - 1:frame + 1])[None])
+        assert PixelLocalizer(pixels.picker, Localizer(stepper.model, topomap)).localize(stacked, None).node == node
+
+
 def test_replay_scores_the_steps_off_the_mapped_roads_apart() -> None:
     """A drive that leaves the mapped road (its second half 300 m north, where no node is) cannot be localised
     there: the replay says which share of its steps the map covers and scores those on their own."""

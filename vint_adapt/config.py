@@ -56,11 +56,20 @@ class PolicyKind(StrEnum):
 
 
 class GraphDistance(StrEnum):
-    """The temporal distance a topological map's shortcuts are judged by (``graph.distance``), and what
-    localises the car on it while navigating (``graph.localize``)."""
+    """The temporal distance a topological map's shortcuts are judged by (``graph.distance``)."""
 
     model = "model"  # ViNT's distance head
-    oracle = "oracle"  # the recorded / current poses (privileged: a reference)
+    oracle = "oracle"  # the recorded poses (privileged: a reference)
+
+
+class GraphLocalizer(StrEnum):
+    """What localises the car on a map while navigating (``graph.localize``)."""
+
+    model = "model"  # ViNT's distance head
+    # the node whose image the current frame's pixels differ least from (navigation/pixel_distance.py), its
+    # distance in frames from the head: session 24's replay placed the car better by pixels than by any head
+    pixels = "pixels"
+    oracle = "oracle"  # the current pose (privileged: a reference)
 
 
 class LocalizationTracking(StrEnum):
@@ -235,7 +244,7 @@ class GraphConfig:
     distance: GraphDistance = GraphDistance.model
     # navigating it (policy=navigate, task=navigate)
     mode: NavigationMode = NavigationMode.graph
-    localize: GraphDistance = GraphDistance.model
+    localize: GraphLocalizer = GraphLocalizer.model
     radius: int = 4  # [hops] candidates around the last localised node
     close_threshold: float = 3.0  # [frames] nearer than this, the next node of the path becomes the subgoal
     relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map

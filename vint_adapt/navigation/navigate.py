@@ -5,8 +5,9 @@ Each control step of :class:`NavigationPolicy` (the paper's Algorithm 1 on a gra
 
 1. **localise** the current context among the map's nodes within ``radius`` hops of the last localised node
    (every node at the start, and again whenever the best candidate is farther than ``relocalize_above``
-   frames: the car is lost), with ViNT's distance head (:class:`~vint_adapt.navigation.localize.Localizer`)
-   or, as a privileged reference, with the car's pose (:class:`PoseLocalizer`);
+   frames: the car is lost), with ViNT's distance head (:class:`~vint_adapt.navigation.localize.Localizer`),
+   with the frame's pixels choosing the node and the head its distance (:class:`PixelLocalizer`), or, as a
+   privileged reference, with the car's pose (:class:`PoseLocalizer`);
 2. **plan** the shortest path (edge weights in frames) from that node to the goal node;
 3. **subgoal**: the localised node while it is farther than ``close_threshold`` frames, else the next node of
    the path; its image is ViNT's goal. The last hop uses the goal image itself.
@@ -29,13 +30,14 @@ from typing import Any
 import numpy as np
 import torch
 
-from vint_adapt.config import GraphDistance, NavigationMode
+from vint_adapt.config import GraphLocalizer, NavigationMode
 from vint_adapt.evaluation.goals import render_goal_frame
 from vint_adapt.evaluation.runner import ModelPolicy
-from vint_adapt.navigation.localize import Localizer, next_subgoal, plan
+from vint_adapt.navigation.localize import Localization, Localizer, next_subgoal, plan
+from vint_adapt.navigation.pixel_distance import PixelDistance
 from vint_adapt.navigation.topomap import TopoMap, node_spacing_m
 
-LOCALIZERS = tuple(GraphDistance)  # graph.localize
+LOCALIZERS = tuple(GraphLocalizer)  # graph.localize
 NAVIGATION_MODES = tuple(NavigationMode)  # graph.mode
 
 
@@ -64,6 +66,29 @@ class PoseLocalizer:
         return node, gap / self.metres_per_frame
 
 
+class PixelLocalizer:
+    """``graph.localize=pixels``: ``picker`` (a :class:`Localizer` over :class:`PixelDistance`, inside the tracking
+    ``graph.tracking`` chose) picks the node whose image the current frame looks most like; ``base`` (the model's
+    :class:`Localizer`) scores that node alone, so the distance the subgoal rule and the lost-car check read is in
+    frames, and its waypoints drive there with no second forward. The same ``localize`` call as the others."""
+
+    def __init__(self, picker: Any, base: Localizer) -> None:
+        self.picker, self.base = picker, base
+
+    def reset(self) -> None:
+        """A new episode: the picker's tracking forgets its state."""
+        self.picker.reset()
+
+    def localize(self, context: Any, around: int | None, frames: int = 1) -> Localization:
+        """The picked node with the head's distance and actions towards it, from the context ``observe`` returned
+        (a stepper's (tokens, current frame) or the stacked frames, whose last three channels are the current)."""
+        current = context[1] if isinstance(context, tuple) else context[:, -3:]
+        node = self.picker.localize(current, around, frames).node
+        nodes = np.array([node])
+        distances, actions = self.base.score(context, nodes)
+        return Localization(node, float(distances[0]), nodes, distances, actions)
+
+
 class NavigationPolicy(ModelPolicy):
     """A ViNT with image goals driven over a :class:`TopoMap` (module docstring); ``figures()`` measures it."""
 
@@ -89,7 +114,7 @@ class NavigationPolicy(ModelPolicy):
         self.scorer = self.stepper.model if self.stepper is not None else model
         self.tracking, self.belief_options = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_*
         self._use_map(topomap, radius)
-        track = ", belief tracking" if localize == "model" and self.tracking == "belief" else ""
+        track = ", belief tracking" if localize != "oracle" and self.tracking == "belief" else ""
         self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation{track})"
         self.episodes: list[dict[str, Any]] = []
 
@@ -130,13 +155,20 @@ class NavigationPolicy(ModelPolicy):
 
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief_options)
+        if self.localize_with == GraphLocalizer.pixels:
+            pixels = Localizer(PixelDistance(context_size=self.context - 1), topomap, radius=radius)
+            self.goal_finder = pixels
+            self.tracker = PixelLocalizer(tracking_localizer(pixels, self.tracking, self.node_every,
+                                                             **self.belief_options), self.localizer)
+        else:
+            self.goal_finder = self.localizer
+            self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief_options)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
 
     def _goal_node_from_image(self) -> int:
-        """The node the distance head finds nearest before the goal image."""
+        """The node the distance head (the pixels, with ``localize=pixels``) finds nearest before the goal image."""
         goal = torch.from_numpy(np.ascontiguousarray(self.goal_image)).permute(2, 0, 1)[None]
-        return int(np.argmin(self.localizer.distances_from_nodes(goal)))
+        return int(np.argmin(self.goal_finder.distances_from_nodes(goal)))
 
     # -- per step ------------------------------------------------------------------------------------------
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:

@@ -1,0 +1,30 @@
+# @package _global_
+# Session 25 (issue 20): the paper's GNM row for image goals in the held-out test town (see s25_test_gnm): ViNT's
+# image recipe chosen on val (image_finetune, every weight) with the image rows' goal settings (actions trained
+# for goals 1-4 frames ahead, distance classes up to 8, the goal given 0.75 s ahead) on the GNM backbone, 4 target
+# trajectories, 800 steps, 50 test episodes. Session 19's val row (seed 0): 0.698 / 0.376 against ViNT's 0.614.
+#   python -m vint_adapt -m +experiment=s25_test_gnm_image
+defaults:
+  - /study/s8_adapt
+  - override /task: image_finetune
+task:
+  family: GNM
+backbone:
+  arch: gnm
+  obs_encoding_size: 1024
+  checkpoint: outputs/s18/pretrain_gnm/model.pt
+data:
+  max_dist_cat: 8
+  max_action_distance: 5
+eval:
+  env: test
+  episodes: 50
+  goal_horizon_s: 0.75
+hydra:
+  sweep:
+    dir: outputs/s25/test_gnm
+    subdir: gnm_${task.name}_act1-4_h${data.hours}_s${seed}
+  sweeper:
+    params:
+      data.hours: 0.06
+      seed: 0
