@@ -18,7 +18,8 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   a chain of route images, ``graph.mode=route``): each step localises among the nodes within 4 / 8 hops (9 / 17
   candidates, one batched forward that also gives the waypoints towards the subgoal), plans and drives;
   ``reset`` records the chain. ``navigate_r4_every2`` / ``_every4`` localise every 2nd / 4th step only
-  (``graph.localize_every``), a policy step in between.
+  (``graph.localize_every``), a policy step in between. ``navigate_pixels_r4``: the node picked by the frame's
+  pixels among the same 9 candidates (``graph.localize=pixels``), then one head forward for it alone.
 """
 
 from __future__ import annotations
@@ -117,6 +118,8 @@ def main(argv: list[str] | None = None) -> dict:
            NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
                             mode="route", radius=radius, localize_every=every)
            for radius, every in ((4, 1), (8, 1), (4, 2), (4, 4))},
+        "navigate_pixels_r4": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
+                                               topomap=empty_map(), mode="route", radius=4, localize="pixels"),
     }
     runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
     fns = {name: run for name, (_, run, _) in runners.items()}

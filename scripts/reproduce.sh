@@ -179,10 +179,11 @@ bash results/session23/routing_1traj_val.sh
 bash results/session24/xdrive_pretrain.sh
 # session 24 (issue 20): the SimCLR encoder and its test rows (images, routing, GPS; 4 target trajectories, seed 0)
 bash results/session24/simclr_rows.sh
-bash results/session24/shipped_study.sh
 
-# session 25 (issue 18): the 16-target-trajectory points in the test town, scratch next to the shipped backbone's
-# image and routing recipes
-bash results/session25/rows_16traj.sh
-# session 25 (issue 20): GNM's routing and image rows in the test town (GNM pretrained again as in session 18)
+# session 25 (issue 18): the 16- and 2-target-trajectory points in the test town (at 16, scratch next to the shipped
+# backbone's image and routing recipes; at 2, the frozen-encoder routing and GPS recipes), then the shipped study
+bash results/session25/test_rows.sh
+bash results/session25/shipped_study.sh
+# session 25 (issue 20), prepared: GNM's routing and image rows in the test town (GNM pretrained again as in
+# session 18: ~1 h on both cores, ~3 h on one beside another job)
 bash results/session25/gnm_rows.sh
