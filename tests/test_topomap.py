@@ -225,7 +225,8 @@ def test_pixel_localisation_picks_the_node_by_its_pixels_and_asks_the_head_how_f
     topomap = map_nodes([recorded], node_every=4, context_size=1)
     stepper = ViNTPolicy(ViNT(**SMALL).eval())
     head = Localizer(stepper.model, topomap)
-    pixels = PixelLocalizer(Localizer(PixelDistance(context_size=1), topomap, radius=len(topomap)), head)
+    pixels = PixelLocalizer(head.scored_by(PixelDistance(context_size=1)), head)
+    assert pixels.picker.node_images is head.node_images and pixels.picker.model is not head.model  # shared map
     for node in (3, 11):
         frame = int(topomap.frame[node])
         for image in recorded.frames[frame - 1:frame + 1]:

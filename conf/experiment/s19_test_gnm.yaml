@@ -7,13 +7,10 @@
 #   python -m vint_adapt -m +experiment=s19_test_gnm
 defaults:
   - /study/s8_adapt
+  - /study/gnm_backbone
   - override /task: gps_frozen_encoder
 task:
   family: GNM
-backbone:
-  arch: gnm
-  obs_encoding_size: 1024
-  checkpoint: outputs/s18/pretrain_gnm/model.pt
 eval:
   env: test
   episodes: 50

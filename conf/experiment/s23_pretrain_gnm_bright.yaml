@@ -6,14 +6,11 @@
 # resume with task.resume=auto.
 #   python -m vint_adapt -m +experiment=s23_pretrain_gnm_bright
 defaults:
+  - /study/gnm_backbone
   - override /task: pretrain_bright
 task:
   family: Pretraining (GNM)
   label: GNM pretraining, continued on bright looks (${task.goal} goals)
-backbone:
-  arch: gnm
-  obs_encoding_size: 1024
-  checkpoint: outputs/s18/pretrain_gnm/model.pt
 logger:
   wandb: false
 trainer:

@@ -8,13 +8,10 @@
 #   python -m vint_adapt -m +experiment=s25_test_gnm_image        (image goals)
 defaults:
   - /study/s8_adapt
+  - /study/gnm_backbone
   - override /task: command_frozen_encoder
 task:
   family: GNM
-backbone:
-  arch: gnm
-  obs_encoding_size: 1024
-  checkpoint: outputs/s18/pretrain_gnm/model.pt
 eval:
   env: test
   episodes: 50

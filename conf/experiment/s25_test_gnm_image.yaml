@@ -6,13 +6,10 @@
 #   python -m vint_adapt -m +experiment=s25_test_gnm_image
 defaults:
   - /study/s8_adapt
+  - /study/gnm_backbone
   - override /task: image_finetune
 task:
   family: GNM
-backbone:
-  arch: gnm
-  obs_encoding_size: 1024
-  checkpoint: outputs/s18/pretrain_gnm/model.pt
 data:
   max_dist_cat: 8
   max_action_distance: 5

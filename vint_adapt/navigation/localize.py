@@ -9,6 +9,7 @@ recorded drive that the map was not built from, against the recorded poses.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,6 +51,13 @@ class Localizer:
         self.graph = topomap.graph()  # for planning
         self.hops = self.graph.to_undirected(as_view=True)  # candidates within hops either way
         self.node_images = normalize_frames(torch.from_numpy(topomap.images).permute(0, 3, 1, 2).contiguous())
+
+    def scored_by(self, model: torch.nn.Module) -> "Localizer":
+        """The same map, planning graph, node images and radius, its nodes scored by another distance model
+        (e.g. :class:`~vint_adapt.navigation.pixel_distance.PixelDistance`): nothing is built again."""
+        other = copy.copy(self)
+        other.model = model.eval()
+        return other
 
     def candidates(self, around: int | None) -> np.ndarray:
         """The nodes within ``radius`` hops of ``around`` (every node when None)."""

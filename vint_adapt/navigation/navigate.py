@@ -155,20 +155,18 @@ class NavigationPolicy(ModelPolicy):
 
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        if self.localize_with == GraphLocalizer.pixels:
-            pixels = Localizer(PixelDistance(context_size=self.context - 1), topomap, radius=radius)
-            self.goal_finder = pixels
-            self.tracker = PixelLocalizer(tracking_localizer(pixels, self.tracking, self.node_every,
-                                                             **self.belief_options), self.localizer)
-        else:
-            self.goal_finder = self.localizer
-            self.tracker = tracking_localizer(self.localizer, self.tracking, self.node_every, **self.belief_options)
+        # what picks the node (and the goal's node): the head, or with localize=pixels the frame's pixels
+        self.node_scorer = (self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
+                            if self.localize_with == GraphLocalizer.pixels else self.localizer)
+        self.tracker = tracking_localizer(self.node_scorer, self.tracking, self.node_every, **self.belief_options)
+        if self.localize_with == GraphLocalizer.pixels:  # the head says how far the picked node is
+            self.tracker = PixelLocalizer(self.tracker, self.localizer)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
 
     def _goal_node_from_image(self) -> int:
         """The node the distance head (the pixels, with ``localize=pixels``) finds nearest before the goal image."""
         goal = torch.from_numpy(np.ascontiguousarray(self.goal_image)).permute(2, 0, 1)[None]
-        return int(np.argmin(self.goal_finder.distances_from_nodes(goal)))
+        return int(np.argmin(self.node_scorer.distances_from_nodes(goal)))
 
     # -- per step ------------------------------------------------------------------------------------------
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
