@@ -181,9 +181,12 @@ bash results/session24/xdrive_pretrain.sh
 bash results/session24/simclr_rows.sh
 
 # session 25 (issue 18): the 16- and 2-target-trajectory points in the test town (at 16, scratch next to the shipped
-# backbone's image and routing recipes; at 2, the frozen-encoder routing and GPS recipes), then the shipped study
+# backbone's image and routing recipes; at 2, the frozen-encoder routing and GPS recipes)
 bash results/session25/test_rows.sh
-bash results/session25/shipped_study.sh
-# session 25 (issue 20), prepared: GNM's routing and image rows in the test town (GNM pretrained again as in
-# session 18: ~1 h on both cores, ~3 h on one beside another job)
+# session 25 (issue 20), run in session 26: GNM's routing and image rows in the test town (GNM pretrained again as
+# in session 18: ~80 min on both cores, ~3 h on one beside another job)
 bash results/session25/gnm_rows.sh
+# session 26 (issue 18): the image-goal point at 2 target trajectories (scratch and image_finetune), then the
+# shipped study with every test row on the shipped backbone
+bash results/session26/test_rows.sh
+bash results/session26/shipped_study.sh
