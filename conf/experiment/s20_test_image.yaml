@@ -6,14 +6,11 @@
 #   python -m vint_adapt -m +experiment=s20_test_image
 defaults:
   - /study/s8_adapt
+  - /study/image_goal_rows
   - override /task: image_finetune
-data:
-  max_dist_cat: 8
-  max_action_distance: 5
 eval:
   env: test
   episodes: 50
-  goal_horizon_s: 0.75
 hydra:
   sweep:
     dir: outputs/s20/test

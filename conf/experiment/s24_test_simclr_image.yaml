@@ -5,18 +5,15 @@
 #   python -m vint_adapt -m +experiment=s24_test_simclr_image
 defaults:
   - /study/s8_adapt
+  - /study/image_goal_rows
   - override /task: simclr_init
 task:
   goal: image
 backbone:
   encoder_init: file:outputs/s24/simclr/encoder.pt
-data:
-  max_dist_cat: 8
-  max_action_distance: 5
 eval:
   env: test
   episodes: 50
-  goal_horizon_s: 0.75
 hydra:
   sweep:
     dir: outputs/s24/test

@@ -7,16 +7,13 @@
 defaults:
   - /study/s8_adapt
   - /study/gnm_backbone
+  - /study/image_goal_rows
   - override /task: image_finetune
 task:
   family: GNM
-data:
-  max_dist_cat: 8
-  max_action_distance: 5
 eval:
   env: test
   episodes: 50
-  goal_horizon_s: 0.75
 hydra:
   sweep:
     dir: outputs/s25/test_gnm

@@ -7,16 +7,13 @@
 #   python -m vint_adapt -m +experiment=s26_test_2traj_image
 defaults:
   - /study/s8_adapt
+  - /study/image_goal_rows
   - override /task: scratch
 task:
   goal: image
-data:
-  max_dist_cat: 8
-  max_action_distance: 5
 eval:
   env: test
   episodes: 50
-  goal_horizon_s: 0.75
 hydra:
   sweep:
     dir: outputs/s26/test
