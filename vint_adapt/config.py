@@ -53,6 +53,7 @@ class PolicyKind(StrEnum):
     straight = "straight"
     autopilot = "autopilot"
     navigate = "navigate"  # a model over a topological map (topomap=): vint_adapt/navigation/navigate.py
+    explore = "explore"  # a model exploring towards its goal's position: vint_adapt/navigation/explore.py
 
 
 class GraphDistance(StrEnum):
@@ -259,6 +260,22 @@ class GraphConfig:
 
 
 @dataclass
+class ExploreConfig:
+    """``policy=explore`` (``task=explore``): proposed subgoals grounded by ViNT and chosen towards the goal's
+    position (vint_adapt/navigation/explore.py); its node spacing and close threshold are ``graph``'s."""
+
+    proposer: str = "bank"  # a registered subgoal proposer (vint_adapt.registry.register_proposer)
+    candidates: int = 16  # proposals grounded per decision (one batched forward); 0 = the whole bank
+    decide_every: int = 8  # [steps] at most between decisions (also when the subgoal is within close_threshold)
+    # [frames] a candidate counts when predicted this far: beyond graph.close_threshold (or it is reached at once),
+    # within the distances the head was trained on
+    reach_frames: list[float] = field(default_factory=lambda: [4.0, 16.0])
+    goal_radius_m: float = 15.0  # within this of the goal position, ViNT is given the goal image itself
+    heuristic_weight: float = 1.0  # f = metres to the candidate + this x its straight-line metres to the goal
+    exclude_route_m: float = 10.0  # bank frames recorded within this of the episode's route are left out
+
+
+@dataclass
 class SimCLRConfig:
     """``task=simclr``'s objective: NT-Xent over two random views of each frame (vint_adapt/training/simclr.py)."""
 
@@ -290,11 +307,12 @@ class Config:
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     graph: GraphConfig = field(default_factory=GraphConfig)
+    explore: ExploreConfig = field(default_factory=ExploreConfig)
     simclr: SimCLRConfig = field(default_factory=SimCLRConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     env: Any = None  # a town config (conf/env/*.yaml), validated by vint_adapt.sim.towns.TownConfig
     checkpoint: Optional[str] = None  # task=evaluate: a run directory or model file
-    topomap: Optional[str] = None  # policy=navigate: a task=topomap folder of the evaluated town
+    topomap: Optional[str] = None  # policy=navigate / explore: a task=topomap folder of the evaluated town
     policy: PolicyKind = PolicyKind.checkpoint  # task=evaluate: a model (checkpoint=...) or a reference policy
     seed: int = 0
 

@@ -1,8 +1,9 @@
-"""Name registries for goal-modality adapters and task specs.
+"""Name registries for goal-modality adapters, task specs and exploration's subgoal proposers.
 
-Built-ins register themselves when :mod:`vint_adapt.adapters` / :mod:`vint_adapt.tasks` are imported.
-Third-party packages add names through entry points (groups ``vint_adapt.adapters`` and
-``vint_adapt.tasks``), e.g. in a plugin's ``pyproject.toml``::
+Built-ins register themselves when :mod:`vint_adapt.adapters` / :mod:`vint_adapt.tasks` /
+:mod:`vint_adapt.navigation.explore` are imported. Third-party packages add names through entry points (groups
+``vint_adapt.adapters``, ``vint_adapt.tasks`` and ``vint_adapt.proposers``), e.g. in a plugin's
+``pyproject.toml``::
 
     [project.entry-points."vint_adapt.adapters"]
     depth = "my_plugin.depth:build"
@@ -20,6 +21,7 @@ T = TypeVar("T")
 
 ADAPTER_GROUP = "vint_adapt.adapters"
 TASK_GROUP = "vint_adapt.tasks"
+PROPOSER_GROUP = "vint_adapt.proposers"
 
 
 class UnknownNameError(KeyError, ValueError):
@@ -91,6 +93,7 @@ class Registry:
 
 ADAPTERS = Registry("adapter", ADAPTER_GROUP, "vint_adapt.adapters")
 TASKS = Registry("task", TASK_GROUP, "vint_adapt.tasks")
+PROPOSERS = Registry("subgoal proposer", PROPOSER_GROUP, "vint_adapt.navigation.explore")
 
 
 def register_adapter(name: str) -> Callable[[T], T]:
@@ -101,6 +104,12 @@ def register_adapter(name: str) -> Callable[[T], T]:
 def register_task(name: str) -> Callable[[T], T]:
     """Register a :class:`~vint_adapt.tasks.base.TaskSpec` subclass (or factory) under ``name``."""
     return TASKS.register(name)
+
+
+def register_proposer(name: str) -> Callable[[T], T]:
+    """Register a subgoal proposer builder ``build(bank: TopoMap | None, settings) -> SubgoalProposer`` (``bank``:
+    the ``topomap=`` folder's map when given; ``settings``: the ``explore`` config) under ``name``."""
+    return PROPOSERS.register(name)
 
 
 def get_adapter(name: str) -> Callable[..., Any]:

@@ -13,9 +13,12 @@ Per episode (:class:`EpisodeResult`, one CSV row):
   arrival and no failure). ``failure`` names it: ``collision`` | ``off_road`` | ``timeout`` | ``""``.
 * ``progress``: route progress fraction at the end of the episode (equals ``success`` except for arrivals,
   or when ``eval.stop_on_failure=false`` lets the car drive on after leaving the road).
+* ``reroutes``: how often the route was planned again from a lane the car turned into (``eval.reroute``; 0
+  otherwise). With it, progress is the first route's length minus the distance still to drive to the goal.
 
 Aggregates (:class:`EvalMetrics`, torchmetrics ``MeanMetric`` per key): ``success``, ``in_lane``,
-``collision_rate``, ``offroad_rate``, ``timeout_rate``, ``arrival_rate``, ``progress`` (means over episodes),
+``collision_rate``, ``offroad_rate``, ``timeout_rate``, ``arrival_rate``, ``progress``, ``reroutes`` (means over
+episodes),
 and ``lane_kept_rate``: the paper's in-lane figure, the *fraction of episodes* whose car centre never left the
 route lane (``lane_kept``), named apart from ``in_lane``, the fraction of *time* the whole body was inside.
 ``straight_steady_offset`` is the mean over episodes of ``|straight_offset_mean|``: the offset an episode holds
@@ -58,6 +61,7 @@ AGGREGATES: dict[str, str] = {
     "arrival_rate": "arrived",
     "progress": "progress",
     "lane_kept_rate": "lane_kept",
+    "reroutes": "reroutes",
 }
 # aggregate key -> per-episode lane figure (``EpisodeResult.lane``) whose magnitude it averages over the episodes
 # that have it. A policy that cannot see its place in the lane keeps whatever offset it has, either side
@@ -156,6 +160,7 @@ class EpisodeResult:
     wall_s: float  # wall-clock seconds of the episode
     policy_ms: float  # median wall ms per policy call (model forward, oracle lookup, ...)
     lane_kept: int  # 1 if the car centre never left the route lane (the paper's per-trajectory in-lane)
+    reroutes: int = 0  # routes planned again after a turn off the route (eval.reroute)
     lane: dict = dataclasses.field(default_factory=dict)  # lane_statistics(): LANE_KEYS columns of the CSV
 
     @classmethod

@@ -46,6 +46,7 @@ Summary keys (stable; :data:`SUMMARY_KEYS`):
 ``arrival_rate``     fraction of episodes that reached the route end without a failure
 ``progress``         mean route progress fraction at the end of the episode
 ``lane_kept_rate``   fraction of episodes whose car centre never left the route lane (the paper's in-lane)
+``reroutes``         mean re-plans of the route per episode after a turn off it (``eval.reroute``, else 0)
 lane figures         :data:`~vint_adapt.evaluation.metrics.LANE_KEYS`: signed / absolute lateral offset and
                      in-lane per road piece, pooled over every simulation step (``metrics`` module doc);
                      ``straight_steady_offset``: the mean over episodes of |an episode's mean offset on
@@ -85,7 +86,7 @@ SCHEMA = "vint_adapt.eval/1"
 SUMMARY_KEYS = (
     "schema", "policy", "checkpoint", "task", "goal", "town", "town_role", "camera", "episodes", "seed",
     "max_steps", "route_length", "mean_route_length", "success", "in_lane", "collision_rate", "offroad_rate",
-    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
+    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", "reroutes", *STEADY_AGGREGATES,
     *LANE_KEYS, "steps",
     "steps_per_s", "policy_ms", "policy_ms_mean", "wall_s", "settings", "files",
 )
@@ -365,7 +366,8 @@ def run_episode(env: Any, policy: Policy, controller: WaypointController, settin
         failure_progress_m=progress_m if failure_progress is None else failure_progress, steps=steps,
         sim_time=float(info["time"]),
         wall_s=time.perf_counter() - start, policy_ms=float(np.median(policy_ms)) if policy_ms else float("nan"),
-        lane_kept=int(bool(lane["centre_in"].all())), lane=recorder.lane.statistics(),
+        lane_kept=int(bool(lane["centre_in"].all())), reroutes=int(info.get("reroutes", 0)),
+        lane=recorder.lane.statistics(),
     )
     trace = EpisodeTrace(route=env.route_polyline(), path=np.stack(path), failure=result.failure if failure else "",
                          failure_position=failure_position, arrived=arrived, frames=frames, lane=lane,
@@ -383,7 +385,7 @@ def make_env(town: Any, settings: EvalConfig, policy_hz: int = 4,
         raise ValueError(f"policy rate {policy_hz} Hz does not divide the {SIM_HZ} Hz simulation")
     return TownEnv(town, image_size=tuple(image_size), sim_hz=SIM_HZ, policy_hz=policy_hz,
                    traffic=settings.traffic, max_steps=None, min_route_length=settings.route_length,
-                   auto_extend_route=False, terminate_off_road=False)
+                   auto_extend_route=False, terminate_off_road=False, reroute=settings.reroute)
 
 
 def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None, out_dir: str | Path | None = None,
@@ -568,6 +570,10 @@ def evaluate_from_config(cfg: Any, checkpoint: str | None, out_dir: Path) -> dic
         from vint_adapt.navigation.navigate import navigation_policy
 
         policy, meta = navigation_policy(cfg, town, settings, waypoint_spacing)
+    elif kind == "explore":
+        from vint_adapt.navigation.explore import exploration_policy
+
+        policy, meta = exploration_policy(cfg, town, settings, waypoint_spacing)
     else:
         if kind == "checkpoint":
             checkpoint = checkpoint or OmegaConf.select(cfg, "checkpoint")

@@ -40,6 +40,9 @@ class EvalConfig(ControllerConfig):
     env: Optional[str] = "val"
     traffic: bool = True
     stop_on_failure: bool = True  # end an episode when it leaves the road (collisions always end it)
+    # a turn off the route re-plans it from the lane the car took (a detour, not a failure: vint_adapt/sim/env.py);
+    # for policies that choose their own way to the goal (task=explore)
+    reroute: bool = False
     # goal = the route point this many seconds ahead, at eval.goal_pace; null = the goal task's own lead
     # (TaskSpec.goal_lead_s: a position goal's is its training window's centre, 0.75 s; the others' 1.5 s)
     goal_horizon_s: Optional[float] = None

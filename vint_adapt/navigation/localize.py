@@ -72,41 +72,11 @@ class Localizer:
         """Predicted frames from the current context to each node's image (:meth:`score`'s distances)."""
         return self.score(context, nodes)[0]
 
-    @torch.no_grad()
     def score(self, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor], nodes: np.ndarray
               ) -> tuple[np.ndarray, torch.Tensor | None]:
         """(predicted frames ``[N]``, normalised actions ``[N, H, 4 or 2]``, None for a distance-only model) from
-        the current context towards each node's image: one forward gives both, so a navigator driving to a
-        candidate needs no second one.
-
-        ``context``: the normalised stacked frames ``[1, 3(P+1), H, W]``, or their (observation tokens
-        ``[1, P+1, D]``, current frame ``[1, 3, H, W]``) as :meth:`vint_adapt.inference.ViNTPolicy.observe`
-        returns them. The context is the same for every node: a ViNT's observation encoder sees its frames once
-        (not once per node), and only the goal pathway and the Transformer run per node (equal to the plain
-        forward). Any other distance model sees the stacked frames whole."""
-        from vint_adapt.model.feature_cache import encode_observation_features
-
-        tokens = context if isinstance(context, tuple) else None
-        if tokens is None:
-            shared = self._context_features(context)
-            if shared is not None:
-                features, current = shared
-                tokens = (encode_observation_features(self.model, features), current)
-        dists, actions = [], []
-        for start in range(0, len(nodes), self.batch_size):
-            chunk = torch.as_tensor(nodes[start:start + self.batch_size])
-            goals = self.node_images[chunk]
-            if tokens is None:
-                dist, act = self.model(context.expand(len(chunk), -1, -1, -1), goals)
-            else:
-                observed, current = tokens
-                goal_tokens = self.model.goal_token(current.expand(len(chunk), -1, -1, -1), goals)
-                dist, act = self.model.decode(torch.cat([observed.expand(len(chunk), -1, -1), goal_tokens], dim=1))
-            dists.append(dist.float().reshape(-1))
-            actions.append(act)
-        # a distance-only model (no waypoints) gives None actions
-        acts = None if any(a is None for a in actions) else torch.cat(actions).float()
-        return torch.cat(dists).double().numpy(), acts
+        the current context towards each node's image (:func:`score_goals`)."""
+        return score_goals(self.model, context, self.node_images[torch.as_tensor(nodes)], self.batch_size)
 
     @torch.no_grad()
     def distances_from_nodes(self, goal: torch.Tensor) -> np.ndarray:
@@ -122,17 +92,6 @@ class Localizer:
             out.append(self.model(chunk.repeat(1, frames, 1, 1), goal.expand(len(chunk), -1, -1, -1))[0].reshape(-1))
         return torch.cat(out).float().double().numpy()
 
-    def _context_features(self, obs_img: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
-        """(observation features ``[1, P+1, C]``, current frame ``[1, 3, H, W]``) of a ViNT's context, or None
-        for any other distance model (which then sees the context whole)."""
-        encoder = getattr(self.model, "obs_encoder", None)
-        if encoder is None or not hasattr(self.model, "goal_token"):
-            return None
-        from vint_adapt.model.efficientnet import pooled_conv_features
-
-        frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
-        return pooled_conv_features(encoder, frames)[None], frames[-1:]
-
     def reset(self) -> None:
         """Nothing to forget between episodes: the window rule keeps only the node its caller passes back."""
 
@@ -144,6 +103,54 @@ class Localizer:
         distances, actions = self.score(context, nodes)
         best = int(np.argmin(distances))
         return Localization(int(nodes[best]), float(distances[best]), nodes, distances, actions)
+
+
+@torch.no_grad()
+def score_goals(model: torch.nn.Module, context: torch.Tensor | tuple[torch.Tensor, torch.Tensor],
+                goals: torch.Tensor, batch_size: int = 64) -> tuple[np.ndarray, torch.Tensor | None]:
+    """(predicted frames ``[N]``, normalised actions ``[N, H, 4 or 2]``, None for a distance-only model) from the
+    current context towards each of the normalised goal images ``goals [N, 3, H, W]``: one forward gives both, so
+    a navigator driving to a candidate needs no second one.
+
+    ``context``: the normalised stacked frames ``[1, 3(P+1), H, W]``, or their (observation tokens
+    ``[1, P+1, D]``, current frame ``[1, 3, H, W]``) as :meth:`vint_adapt.inference.ViNTPolicy.observe` returns
+    them. The context is the same for every goal: a ViNT's observation encoder sees its frames once (not once per
+    goal), and only the goal pathway and the Transformer run per goal (equal to the plain forward). Any other
+    distance model sees the stacked frames whole."""
+    from vint_adapt.model.feature_cache import encode_observation_features
+
+    tokens = context if isinstance(context, tuple) else None
+    if tokens is None:
+        shared = _context_features(model, context)
+        if shared is not None:
+            features, current = shared
+            tokens = (encode_observation_features(model, features), current)
+    dists, actions = [], []
+    for start in range(0, len(goals), batch_size):
+        chunk = goals[start:start + batch_size]
+        if tokens is None:
+            dist, act = model(context.expand(len(chunk), -1, -1, -1), chunk)
+        else:
+            observed, current = tokens
+            goal_tokens = model.goal_token(current.expand(len(chunk), -1, -1, -1), chunk)
+            dist, act = model.decode(torch.cat([observed.expand(len(chunk), -1, -1), goal_tokens], dim=1))
+        dists.append(dist.float().reshape(-1))
+        actions.append(act)
+    # a distance-only model (no waypoints) gives None actions
+    acts = None if any(a is None for a in actions) else torch.cat(actions).float()
+    return torch.cat(dists).double().numpy(), acts
+
+
+def _context_features(model: torch.nn.Module, obs_img: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
+    """(observation features ``[1, P+1, C]``, current frame ``[1, 3, H, W]``) of a ViNT's context, or None for
+    any other distance model (which then sees the context whole)."""
+    encoder = getattr(model, "obs_encoder", None)
+    if encoder is None or not hasattr(model, "goal_token"):
+        return None
+    from vint_adapt.model.efficientnet import pooled_conv_features
+
+    frames = obs_img.reshape(-1, 3, *obs_img.shape[-2:])  # oldest to current
+    return pooled_conv_features(encoder, frames)[None], frames[-1:]
 
 
 def plan(graph: Any, start: int, goal: int) -> list[int] | None:

@@ -238,12 +238,7 @@ class NavigationPolicy(ModelPolicy):
                                "nodes": len(self.topomap),
                                "localize_every": self.localize_every}
         if arrived:
-            spl = []
-            for episode, done in zip(self.episodes, arrived):
-                steps = np.diff(np.stack(episode["positions"]), axis=0)
-                driven = float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0
-                spl.append(float(done) * episode["route_length"] / max(episode["route_length"], driven))
-            out["spl"] = float(np.mean(spl)) if spl else float("nan")
+            out["spl"] = success_weighted_path_length(self.episodes, arrived)
         if self.mode != "direct":
             out["goal_node_error_m"] = float(np.mean([e["goal_node_error_m"] for e in self.episodes]))
             out["goal_node_correct"] = float(np.mean([e["goal_node"] == e["true_goal_node"] for e in self.episodes]))
@@ -269,6 +264,17 @@ class NavigationPolicy(ModelPolicy):
         path = map_picture(town, self.topomap, Path(out_dir) / "navigation.png", self.episodes[0],
                            title=f"{self.name}: episode 0; black driven, orange localised, green first plan")
         return {"navigation_png": str(path)}
+
+
+def success_weighted_path_length(episodes: list[dict[str, Any]], arrived: list[Any]) -> float:
+    """SPL over episodes (each a trace with ``route_length`` and the driven ``positions``): the mean of
+    arrived x route length / max(route length, distance driven); nan for none."""
+    spl = []
+    for episode, done in zip(episodes, arrived):
+        steps = np.diff(np.stack(episode["positions"]), axis=0)
+        driven = float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0
+        spl.append(float(done) * episode["route_length"] / max(episode["route_length"], driven))
+    return float(np.mean(spl)) if spl else float("nan")
 
 
 def route_chain(env: Any, node_every: int, metres_per_frame: float) -> TopoMap:

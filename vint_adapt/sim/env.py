@@ -10,6 +10,12 @@ controller on every simulation step (the autopilot, or a waypoint follower durin
 For evaluation the env exposes the planned route (:attr:`TownEnv.route_lanes`, :meth:`TownEnv.route_polyline`
 in the world frame, :meth:`TownEnv.route_commands`), the ego pose in the world frame, the lateral offset from
 the *route* lane, progress along the route, and collision / off-road flags (also in every step's ``info``).
+
+With ``reroute=True`` a turn off the route is a detour, not a failure, as a satnav treats it: once the car is
+outside the route lane and inside another lane of the town heading its way, the route becomes the shortest one
+from that lane to the same goal lane. ``info["progress"]`` is then the first route's length minus the distance
+still to drive (it falls after a wrong turn), ``info["route_length"]`` the first route's length, and
+``info["reroutes"]`` counts the re-plans. Off-road and in-lane are measured against the current route.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 from highway_env.vehicle.objects import Obstacle
 
-from vint_adapt.geometry import sim_to_world
+from vint_adapt.geometry import sim_to_world, wrap_angle
 from vint_adapt.model.config import IMAGE_SIZE
 from vint_adapt.sim import ENV_ID
 from vint_adapt.sim.camera import make_camera
@@ -126,7 +132,7 @@ class TownEnv(gym.Env):
     def __init__(self, town: TownConfig | str | dict = "target", image_size: tuple[int, int] = IMAGE_SIZE,
                  sim_hz: int = 20, policy_hz: int = 4, traffic: bool = True, max_steps: int | None = 1000,
                  min_route_length: float = 150.0, auto_extend_route: bool = False,
-                 terminate_off_road: bool = True, render_mode: str | None = None) -> None:
+                 terminate_off_road: bool = True, reroute: bool = False, render_mode: str | None = None) -> None:
         if sim_hz % policy_hz:
             raise ValueError(f"sim_hz ({sim_hz}) must be a multiple of policy_hz ({policy_hz}); "
                              "otherwise each policy step simulates less time than it lasts")
@@ -141,6 +147,9 @@ class TownEnv(gym.Env):
         self.min_route_length = min_route_length
         self.auto_extend_route = auto_extend_route
         self.terminate_off_road = terminate_off_road
+        if reroute and auto_extend_route:
+            raise ValueError("reroute needs a fixed goal; auto_extend_route has none")
+        self.reroute = reroute
         self.render_mode = render_mode
         self.observation_space = gym.spaces.Box(0, 255, (self.camera.height, self.camera.width, 3), np.uint8)
         self.action_space = gym.spaces.Box(np.array([ACCEL_RANGE[0], -MAX_STEERING], np.float32),
@@ -160,6 +169,7 @@ class TownEnv(gym.Env):
         lanes = [tuple(i) for i in options["route"]] if options.get("route") else \
             self.town.random_route(rng, self.min_route_length)
         self.route = Route(self.town, lanes)
+        self.first_route_length, self.reroutes = float(self.route.length), 0
         start_s = float(options.get("start_s", 0.0))
         position, heading = self.route.pose_at(start_s)
         speed = float(options.get("speed", self.config.cruise_speed))
@@ -252,16 +262,43 @@ class TownEnv(gym.Env):
     # ------------------------------------------------------------------ internals
     def _track(self) -> None:
         self.route_sample, self.progress, self.lateral_offset = self.route.project(self.ego.position, self.route_sample)
+        if self.reroute and abs(self.lateral_offset) > self.config.lane_width / 2:
+            self._reroute()
         if self.auto_extend_route and self.route.length - self.progress < 60.0:
             nxt = self.town.random_route(self.np_random, self.min_route_length,
                                          start=self.town.successors[self.route.lanes[-1]][
                                              int(self.np_random.integers(len(self.town.successors[self.route.lanes[-1]])))])
             self.route.extend(nxt)
 
+    def _reroute(self) -> None:
+        """The car has left the route lane: when it is inside another lane heading its way (not a lane of the
+        route still ahead) from which the goal lane can be reached, that lane starts the route from now on."""
+        index = self.road.network.get_closest_lane_index(self.ego.position, self.ego.heading)
+        ahead = self.route.lanes[int(self.route.lane_of_sample[self.route_sample]):]
+        if index in ahead or index not in self.town.successors:
+            return
+        lane = self.town.lane(index)
+        along, lateral = lane.local_coordinates(self.ego.position)
+        if abs(lateral) > self.config.lane_width / 2 or abs(wrap_angle(lane.heading_at(along) - self.ego.heading)) > np.pi / 2:
+            return  # between lanes or on the opposite one: leaving the road, not turning
+        lanes = self.town.shortest_route(index, self.route.lanes[-1])
+        if not lanes:
+            return  # no way on to the goal from there: the car stays off its route
+        self.route, self.reroutes = Route(self.town, lanes), self.reroutes + 1
+        self.route_sample, self.progress, self.lateral_offset = self.route.project(self.ego.position, 0)
+
+    def _goal_progress(self) -> float:
+        """Progress towards the goal [m]: along the route, or with ``reroute`` the first route's length minus
+        what the current route has left."""
+        if not self.reroute:
+            return float(self.progress)
+        return self.first_route_length - (float(self.route.length) - float(self.progress))
+
     def _info(self) -> dict[str, Any]:
         position, yaw = self.ego_pose()
-        return {"position": position, "yaw": yaw, "speed": float(self.ego.speed), "progress": float(self.progress),
-                "route_length": float(self.route.length), "lateral_offset": float(self.lateral_offset),
+        length = self.first_route_length if self.reroute else float(self.route.length)
+        return {"position": position, "yaw": yaw, "speed": float(self.ego.speed), "progress": self._goal_progress(),
+                "route_length": length, "reroutes": self.reroutes, "lateral_offset": float(self.lateral_offset),
                 "in_lane": self.in_lane, "off_road": self.off_road, "collision": self.collided,
                 "arrived": (not self.auto_extend_route) and self.progress >= self.route.length - ARRIVE_TOLERANCE,
                 "time": self.time, "route_sample": int(self.route_sample)}
