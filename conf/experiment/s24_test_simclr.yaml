@@ -5,7 +5,7 @@
 # with the EfficientNet encoders starting from a SimCLR encoder; scratch's recipe, lr and schedule were chosen
 # on val for this architecture trained whole, so the row uses them unchanged). The encoder is session 24's
 # task=simclr run (600 steps on the source towns' frames, outputs/s24/simclr; results/session24/simclr_rows.sh).
-# Routing commands and GPS positions here, image goals in s24_test_simclr_image.
+# Routing commands and GPS positions here, image goals in s24_test_simclr_image; seeds 0-2 (session 27).
 #   python -m vint_adapt -m +experiment=s24_test_simclr
 defaults:
   - /study/s8_adapt
@@ -23,4 +23,4 @@ hydra:
     params:
       task.goal: routing,position
       data.hours: 0.06
-      seed: 0
+      seed: 0,1,2

@@ -21,4 +21,4 @@ hydra:
   sweeper:
     params:
       data.hours: 0.06
-      seed: 0
+      seed: 0,1,2

@@ -2,7 +2,8 @@
 # Session 25 (issue 20): the paper's GNM row for image goals in the held-out test town (see s25_test_gnm): ViNT's
 # image recipe chosen on val (image_finetune, every weight) with the image rows' goal settings (actions trained
 # for goals 1-4 frames ahead, distance classes up to 8, the goal given 0.75 s ahead) on the GNM backbone, 4 target
-# trajectories, 800 steps, 50 test episodes. Session 19's val row (seed 0): 0.698 / 0.376 against ViNT's 0.614.
+# trajectories, 800 steps, 50 test episodes, seeds 0-2 (session 27; session 26 ran seed 0). Session 19's val row
+# (seed 0): 0.698 / 0.376 against ViNT's 0.614.
 #   python -m vint_adapt -m +experiment=s25_test_gnm_image
 defaults:
   - /study/s8_adapt
@@ -21,4 +22,4 @@ hydra:
   sweeper:
     params:
       data.hours: 0.06
-      seed: 0
+      seed: 0,1,2
