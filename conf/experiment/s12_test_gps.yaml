@@ -6,13 +6,11 @@
 #   python -m vint_adapt -m +experiment=s12_test_gps
 defaults:
   - /study/s8_adapt
+  - /study/test_town
 task:
   goal: position
   # the position goals of the time (session 15 moved the default to 0.75-1.25 s, given 1.0 s ahead)
   goal_options: {min_horizon_s: 1.25, max_horizon_s: 1.75, lead_s: 1.5}
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s12/test

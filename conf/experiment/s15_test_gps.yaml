@@ -7,14 +7,12 @@
 #   python -m vint_adapt -m +experiment=s15_test_gps
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: gps_frozen_encoder
 task:
   goal: position  # for task=scratch too, whose recipe defaults to image goals
   # the position goals of the time (session 16 moved the default to 0.5-1.0 s, given 0.75 s ahead)
   goal_options: {min_horizon_s: 0.75, max_horizon_s: 1.25, lead_s: 1.0}
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s15/test_gps

@@ -10,12 +10,10 @@
 #   python -m vint_adapt -m +experiment=s16_test_gps
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: gps_frozen_encoder
 task:
   goal: position  # for task=scratch too, whose recipe defaults to image goals
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s16/test_gps

@@ -16,10 +16,8 @@
 #   python -m vint_adapt -m +experiment=s17_test_routing_image   (the routing rows)
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: command_frozen_encoder
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s17/test

@@ -8,12 +8,10 @@
 defaults:
   - /study/s8_adapt
   - /study/gnm_backbone
+  - /study/test_town
   - override /task: gps_frozen_encoder
 task:
   family: GNM
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s19/test_gnm

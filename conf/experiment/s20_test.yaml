@@ -8,10 +8,8 @@
 #   python -m vint_adapt -m +experiment=s20_test_image                  (image goals)
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: command_frozen_encoder
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s20/test

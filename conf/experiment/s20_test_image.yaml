@@ -7,10 +7,8 @@
 defaults:
   - /study/s8_adapt
   - /study/image_goal_rows
+  - /study/test_town
   - override /task: image_finetune
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s20/test

@@ -8,12 +8,10 @@
 #   python -m vint_adapt -m +experiment=s21_test_scratch_image        (image goals)
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: scratch
 task:
   goal: routing
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s21/test

@@ -7,12 +7,10 @@
 defaults:
   - /study/s8_adapt
   - /study/image_goal_rows
+  - /study/test_town
   - override /task: scratch
 task:
   goal: image
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s21/test

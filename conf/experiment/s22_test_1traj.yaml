@@ -6,12 +6,10 @@
 #   python -m vint_adapt -m +experiment=s22_test_1traj
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: command_frozen_encoder
 task:
   goal: routing  # for task=scratch too, whose recipe defaults to image goals
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s22/test

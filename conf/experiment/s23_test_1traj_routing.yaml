@@ -7,10 +7,8 @@
 #   python -m vint_adapt -m +experiment=s23_test_1traj_routing
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: command_adapt
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s23/test

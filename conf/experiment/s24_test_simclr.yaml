@@ -9,12 +9,10 @@
 #   python -m vint_adapt -m +experiment=s24_test_simclr
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: simclr_init
 backbone:
   encoder_init: file:outputs/s24/simclr/encoder.pt
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s24/test

@@ -6,14 +6,12 @@
 defaults:
   - /study/s8_adapt
   - /study/image_goal_rows
+  - /study/test_town
   - override /task: simclr_init
 task:
   goal: image
 backbone:
   encoder_init: file:outputs/s24/simclr/encoder.pt
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s24/test

@@ -6,12 +6,10 @@
 #   python -m vint_adapt -m +experiment=s25_test_16traj_routing
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: scratch
 task:
   goal: routing
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s25/test

@@ -6,10 +6,8 @@
 #   python -m vint_adapt -m +experiment=s25_test_2traj
 defaults:
   - /study/s8_adapt
+  - /study/test_town
   - override /task: command_frozen_encoder
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s25/test

@@ -10,12 +10,10 @@
 defaults:
   - /study/s8_adapt
   - /study/gnm_backbone
+  - /study/test_town
   - override /task: command_frozen_encoder
 task:
   family: GNM
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s25/test_gnm

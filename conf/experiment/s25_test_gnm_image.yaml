@@ -9,12 +9,10 @@ defaults:
   - /study/s8_adapt
   - /study/gnm_backbone
   - /study/image_goal_rows
+  - /study/test_town
   - override /task: image_finetune
 task:
   family: GNM
-eval:
-  env: test
-  episodes: 50
 hydra:
   sweep:
     dir: outputs/s25/test_gnm
