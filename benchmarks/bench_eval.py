@@ -20,6 +20,9 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   ``reset`` records the chain. ``navigate_r4_every2`` / ``_every4`` localise every 2nd / 4th step only
   (``graph.localize_every``), a policy step in between. ``navigate_pixels_r4``: the node picked by the frame's
   pixels among the same 9 candidates (``graph.localize=pixels``), then one head forward for it alone.
+* ``explore_bank16``: the image-goal ViNT exploring (:mod:`vint_adapt.navigation.explore`): every 8th step (or
+  when the subgoal is reached) the 16 of a 150-frame bank that look most like the current frame are grounded in
+  one batched forward and the best is chosen; a policy step towards it in between.
 """
 
 from __future__ import annotations
@@ -49,7 +52,10 @@ from vint_adapt.evaluation.runner import (  # noqa: E402
 )
 from vint_adapt.inference import ViNTPolicy  # noqa: E402
 from vint_adapt.model.vint import ViNT  # noqa: E402
+from vint_adapt.model.config import IMAGE_SIZE  # noqa: E402
+from vint_adapt.navigation.explore import ExplorationPolicy, ImageBank  # noqa: E402
 from vint_adapt.navigation.navigate import NavigationPolicy, empty_map  # noqa: E402
+from vint_adapt.navigation.topomap import TopoMap  # noqa: E402
 from vint_adapt.registry import get_task  # noqa: E402
 from vint_adapt.sim.towns import load_town_config  # noqa: E402
 from vint_adapt.training.build import build_goal_encoder  # noqa: E402
@@ -92,6 +98,13 @@ def _with_stepper(policy: ModelPolicy, stepper: ViNTPolicy) -> ModelPolicy:
     return policy
 
 
+def _frame_bank(count: int) -> TopoMap:
+    """A bank of ``count`` random camera-sized frames: the proposer's cost depends on their number, not content."""
+    frames = torch.randint(0, 256, (count, *IMAGE_SIZE, 3), dtype=torch.uint8).numpy()
+    return TopoMap(frames, torch.zeros(count, dtype=torch.long).numpy(), torch.arange(count).numpy(),
+                   torch.zeros(count, 3).double().numpy())
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--town", default="test")
@@ -120,6 +133,8 @@ def main(argv: list[str] | None = None) -> dict:
            for radius, every in ((4, 1), (8, 1), (4, 2), (4, 4))},
         "navigate_pixels_r4": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
                                                topomap=empty_map(), mode="route", radius=4, localize="pixels"),
+        "explore_bank16": ExplorationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
+                                            proposer=ImageBank(_frame_bank(150)), candidates=16, decide_every=8),
     }
     runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
     fns = {name: run for name, (_, run, _) in runners.items()}
