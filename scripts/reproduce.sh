@@ -177,16 +177,26 @@ bash results/session23/routing_1traj_val.sh
 # sessions 23-24 (issue 19): the shipped backbone pretrained on with cross-drive goals, and both distance heads in
 # the val localisation replay on the shipped backbone's val map
 bash results/session24/xdrive_pretrain.sh
-# session 24 (issue 20): the SimCLR encoder and its test rows (images, routing, GPS; 4 target trajectories, seed 0)
+# session 24 (issue 20): the SimCLR encoder and its test rows (images, routing, GPS; 4 target trajectories; seed 0
+# in session 24, seeds 0-2 on the encoder trained again in session 27)
 bash results/session24/simclr_rows.sh
 
 # session 25 (issue 18): the 16- and 2-target-trajectory points in the test town (at 16, scratch next to the shipped
 # backbone's image and routing recipes; at 2, the frozen-encoder routing and GPS recipes)
 bash results/session25/test_rows.sh
-# session 25 (issue 20), run in session 26: GNM's routing and image rows in the test town (GNM pretrained again as
-# in session 18: ~80 min on both cores, ~3 h on one beside another job)
+# session 25 (issue 20), run in sessions 26 and 27: GNM's routing and image rows in the test town, seeds 0-2 (GNM
+# pretrained again as in session 18: ~80 min on both cores of the older 2-core machines, ~30 min on session 27's)
 bash results/session25/gnm_rows.sh
 # session 26 (issue 18): the image-goal point at 2 target trajectories (scratch and image_finetune), then the
 # shipped study with every test row on the shipped backbone
 bash results/session26/test_rows.sh
 bash results/session26/shipped_study.sh
+
+# session 27 (issue 20): the GNM GPS rows again on the GNM backbone gnm_rows.sh trained (all GNM rows on one backbone)
+"$PY" -m vint_adapt -m +experiment=s19_test_gnm task.skip_done=true
+"$PY" -m vint_adapt.results outputs/s19/test_gnm --out results/table_session19.csv
+# session 27 (issue 18): the ViNT-FE and LoRA image recipes' learning rate chosen on val
+"$PY" -m vint_adapt -m +experiment=s27_val_fe_lora
+"$PY" -m vint_adapt.results outputs/s27/val --out results/table_session27_val.csv
+# session 27 (issue 19): exploring towards the goal's position on val (task=explore) against the far goal image
+bash results/session27/explore_val.sh
