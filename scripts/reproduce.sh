@@ -198,5 +198,12 @@ bash results/session26/shipped_study.sh
 # session 27 (issue 18): the ViNT-FE and LoRA image recipes' learning rate chosen on val
 "$PY" -m vint_adapt -m +experiment=s27_val_fe_lora
 "$PY" -m vint_adapt.results outputs/s27/val --out results/table_session27_val.csv
+# then their test rows (4 target trajectories, seeds 0-2) at the chosen rate
+"$PY" -m vint_adapt -m +experiment=s27_test_fe_lora
+"$PY" -m vint_adapt.results outputs/s27/test --out results/table_session27.csv
 # session 27 (issue 19): exploring towards the goal's position on val (task=explore) against the far goal image
 bash results/session27/explore_val.sh
+# and with an image model (session 20's image_finetune seed 0, trained again): the map navigated with the head, the
+# pixels and the pose localising, exploration, and the far goal image
+"$PY" -m vint_adapt -m +experiment=s20_test_image seed=0 task.skip_done=true
+bash results/session27/nav_val.sh

@@ -158,7 +158,8 @@ class ExplorationPolicy(ModelPolicy):
         self.subgoal: np.ndarray | None = None
         self.since_decision, self.steps, self.last_dist = 0, 0, None
         position, _ = env.ego_pose()
-        self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]],
+        self.episodes.append({"route_length": float(env.route.length), "goal_xy": self.goal_xy.tolist(),
+                              "positions": [np.asarray(position)[:2]],
                               "decisions": [], "nodes": [], "node_pose": [], "last_hop_step": None})
 
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
@@ -266,8 +267,12 @@ class ExplorationPolicy(ModelPolicy):
             return {}
         graph = self.explored_map(0)
         folder = save_topomap(graph, Path(out_dir) / "explored_map")
-        picture = map_picture(town, graph, Path(out_dir) / "exploration.png", self.episodes[0],
-                              title=f"{self.name}: episode 0; black driven, grey the graph it grew")
+        episode = self.episodes[0]
+        drawn = {"positions": episode["positions"], "goal_xy": episode["goal_xy"],
+                 "estimates": [d["chosen_estimate"] for d in episode["decisions"] if d["chosen_estimate"]]}
+        picture = map_picture(town, graph, Path(out_dir) / "exploration.png", drawn,
+                              title=f"{self.name}: episode 0; black driven, grey the graph it grew, blue the "
+                                    "chosen subgoals as ViNT placed them, red the goal")
         return {"explored_map": str(folder), "exploration_png": str(picture)}
 
 

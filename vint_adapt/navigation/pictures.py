@@ -3,7 +3,9 @@
 :func:`map_picture` draws the town (flat colours) with the map's nodes (dots) and edges (traversal: grey,
 shortcut: blue); given an episode of :class:`~vint_adapt.navigation.navigate.NavigationPolicy` it adds the
 driven path (black), the localised node of every step (orange dots, joined in order: the localisation trace),
-the path planned at the first step (green) and the goal node (red ring).
+the path planned at the first step (green) and the goal node (red ring). An exploration episode
+(:class:`~vint_adapt.navigation.explore.ExplorationPolicy`) gives its goal position instead (red ring) and where
+ViNT grounded each chosen subgoal (blue rings).
 """
 
 from __future__ import annotations
@@ -43,8 +45,11 @@ def map_picture(town: Any, topomap: TopoMap, path: str | Path, episode: dict[str
             draw.line(localised, fill=(255, 150, 0), width=1)
         for x, y in localised:
             draw.ellipse([x - 2.5, y - 2.5, x + 2.5, y + 2.5], fill=(255, 150, 0))
-        if "goal_node" in episode:
-            gx, gy = nodes[episode["goal_node"]]
+        for x, y in px(np.asarray(episode.get("estimates", []), dtype=float).reshape(-1, 2)):
+            draw.ellipse([x - 3, y - 3, x + 3, y + 3], outline=(60, 110, 230), width=2)
+        goal = [nodes[episode["goal_node"]]] if "goal_node" in episode else px(np.asarray(
+            episode.get("goal_xy", []), dtype=float).reshape(-1, 2))
+        for gx, gy in goal:
             draw.ellipse([gx - 8, gy - 8, gx + 8, gy + 8], outline=(220, 20, 20), width=3)
     if title:
         sheet = Image.new("RGB", (image.width, image.height + 18), (255, 255, 255))
