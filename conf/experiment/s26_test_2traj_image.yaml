@@ -3,7 +3,8 @@
 # pool), the shipped backbone's image recipe (image_finetune, chosen on val at 4 trajectories in session 17) next
 # to scratch, with the image rows' goal settings (actions trained for goals 1-4 frames ahead, distance classes up
 # to 8, the goal given 0.75 s ahead), 800 steps, each final model once in the held-out test town with 50
-# episodes, on the episodes of the 1-, 4- and 16-trajectory rows. Recipes are the 4-trajectory choices.
+# episodes, on the episodes of the 1-, 4- and 16-trajectory rows. Recipes are the 4-trajectory choices. Seeds
+# 0-2 (session 27; session 26 ran seed 0).
 #   python -m vint_adapt -m +experiment=s26_test_2traj_image
 defaults:
   - /study/s8_adapt
@@ -20,4 +21,4 @@ hydra:
     params:
       task: scratch,image_finetune
       data.hours: 0.02
-      seed: 0
+      seed: 0,1,2
