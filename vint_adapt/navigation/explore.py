@@ -31,9 +31,9 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from vint_adapt.evaluation.runner import ModelPolicy
 from vint_adapt.geometry import from_robot_frame
-from vint_adapt.navigation.topomap import TRAVERSAL, TopoMap
+from vint_adapt.navigation.navigate import ImageGoalDriver, route_goal
+from vint_adapt.navigation.topomap import TopoMap, chain_map
 from vint_adapt.registry import register_proposer
 
 
@@ -118,7 +118,7 @@ def choose(distances: np.ndarray, estimates: np.ndarray, goal_xy: np.ndarray, me
     return (int(np.argmin(scores)) if np.isfinite(scores).any() else None), scores
 
 
-class ExplorationPolicy(ModelPolicy):
+class ExplorationPolicy(ImageGoalDriver):
     """A ViNT with image goals exploring towards its goal's position (module docstring)."""
 
     name = "explore"
@@ -139,21 +139,14 @@ class ExplorationPolicy(ModelPolicy):
         self.reach_frames, self.close_threshold = (low, high), float(close_threshold)
         self.goal_radius_m, self.heuristic_weight = float(goal_radius_m), float(heuristic_weight)
         self.node_every = int(node_every)
-        self.metres_per_frame = float(cruise_speed) / self.policy_hz
-        self.scorer = self.stepper.model if self.stepper is not None else model
         self.episodes: list[dict[str, Any]] = []
         self.town_name: str | None = None
 
     def reset(self, env: Any) -> None:
         """The goal (its position and image at the route's end), a fresh proposer and an empty graph."""
-        from vint_adapt.evaluation.goals import render_goal_frame
-        from vint_adapt.geometry import sim_to_world
-
         super().reset(env)
         self.proposer.reset(env)
-        end_sim, heading_sim = env.route.pose_at(float(env.route.length))
-        self.goal_xy = np.asarray(sim_to_world(np.asarray(end_sim), float(heading_sim))[0])[:2]
-        self.goal_image = render_goal_frame(env, end_sim, heading_sim)
+        self.goal_xy, _, self.goal_image = route_goal(env)
         self.town_name = env.config.name
         self.subgoal: np.ndarray | None = None
         self.since_decision, self.steps, self.last_dist = 0, 0, None
@@ -180,7 +173,7 @@ class ExplorationPolicy(ModelPolicy):
         if not trace["decisions"] or self.since_decision >= self.decide_every or reached:
             scored = self._decide(context, obs, position, yaw, trace)
             if scored is not None:
-                return self._waypoints(scored)
+                return self._drive(self.subgoal, scored)
         else:
             self.since_decision += 1
         return self._drive(self.subgoal if self.subgoal is not None else self.goal_image)
@@ -214,30 +207,14 @@ class ExplorationPolicy(ModelPolicy):
         self.subgoal = images[best]
         return float(distances[best]), actions[best][None]
 
-    def _drive(self, image: np.ndarray) -> np.ndarray:
-        """A policy step towards a goal image."""
-        from vint_adapt.evaluation.goals import batch_goal
-
-        self.last_goal_frame = image
-        dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
-        return self._waypoints((float(dist.reshape(-1)[0]), actions))
-
-    def _waypoints(self, scored: tuple[float, torch.Tensor]) -> np.ndarray:
-        """Metric waypoints ``[H, 2]`` of a (distance, normalised actions) pair; the distance is remembered."""
-        self.last_dist, actions = scored
-        return actions[0, :, :2].double().numpy() * self.normalizer
-
     # -- measurement -----------------------------------------------------------------------------------------
     def explored_map(self, episode: int = 0) -> TopoMap:
         """The graph one episode grew: its frames every ``node_every`` steps, joined in order (poses recorded
         for measurement and pictures)."""
         trace = self.episodes[episode]
-        count = len(trace["nodes"])
-        edges = [(i, i + 1, float(self.node_every), TRAVERSAL) for i in range(count - 1)]
-        images = np.stack(trace["nodes"]) if count else np.zeros((0, 1, 1, 3), np.uint8)
-        return TopoMap(images, np.zeros(count, int), np.arange(count) * self.node_every,
-                       np.asarray(trace["node_pose"], dtype=float).reshape(count, 3), edges, town=self.town_name,
-                       settings={"kind": "explored", "node_every": self.node_every})
+        images = np.stack(trace["nodes"]) if trace["nodes"] else np.zeros((0, 1, 1, 3), np.uint8)
+        return chain_map(images, np.asarray(trace["node_pose"], dtype=float), self.node_every, self.town_name,
+                         {"kind": "explored", "node_every": self.node_every})
 
     def figures(self, results: list[Any]) -> dict[str, Any]:
         """SPL (arrived x route length / max(route length, distance driven)), decisions and how many of their

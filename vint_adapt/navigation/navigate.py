@@ -89,7 +89,42 @@ class PixelLocalizer:
         return Localization(node, float(distances[0]), nodes, distances, actions)
 
 
-class NavigationPolicy(ModelPolicy):
+def route_goal(env: Any) -> tuple[np.ndarray, float, np.ndarray]:
+    """The far goal of an episode: the world position ``[2]`` and yaw of its route's end, and the image the camera
+    sees there (:func:`~vint_adapt.evaluation.goals.render_goal_frame`)."""
+    from vint_adapt.geometry import sim_to_world
+
+    end_sim, heading_sim = env.route.pose_at(float(env.route.length))
+    end_world, end_yaw = sim_to_world(np.asarray(end_sim), float(heading_sim))
+    return np.asarray(end_world)[:2], float(end_yaw), render_goal_frame(env, end_sim, heading_sim)
+
+
+class ImageGoalDriver(ModelPolicy):
+    """A :class:`ModelPolicy` with image goals that chooses its own goal image each step (a map's subgoal, an
+    explorer's candidate): the distance a frame of travel covers, the model that scores many goals, and the
+    policy step towards one image."""
+
+    def __init__(self, model: torch.nn.Module, spec: Any, normalizer: float, cruise_speed: float,
+                 **kwargs: Any) -> None:
+        super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
+        self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
+        # the stepper's inference copy (fast kernels, folded BatchNorm) scores many goals too: same weights, faster
+        self.scorer = self.stepper.model if self.stepper is not None else model
+
+    def _drive(self, image: np.ndarray, scored: tuple[float, torch.Tensor] | None = None) -> np.ndarray:
+        """Waypoints towards a goal image: ``scored``'s (distance, actions) when a forward from this context
+        already scored this image, else a policy step; the distance is remembered as ``last_dist``."""
+        from vint_adapt.evaluation.goals import batch_goal
+
+        self.last_goal_frame = image
+        if scored is None:
+            dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
+            scored = float(dist.reshape(-1)[0]), actions
+        self.last_dist, actions = scored
+        return actions[0, :, :2].double().numpy() * self.normalizer
+
+
+class NavigationPolicy(ImageGoalDriver):
     """A ViNT with image goals driven over a :class:`TopoMap` (module docstring); ``figures()`` measures it."""
 
     name = "navigate"
@@ -109,9 +144,6 @@ class NavigationPolicy(ModelPolicy):
         self.node_every, self.localize_every = int(node_every), int(localize_every)
         if self.localize_every < 1:
             raise ValueError(f"graph.localize_every must be >= 1, got {localize_every}")
-        self.metres_per_frame = float(cruise_speed) / self.policy_hz  # a frame's travel at cruise speed
-        # the stepper's inference copy (fast kernels, folded BatchNorm) scores the nodes too: same weights, faster
-        self.scorer = self.stepper.model if self.stepper is not None else model
         self.tracking, self.belief_options = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_*
         self._use_map(topomap, radius)
         track = ", belief tracking" if localize != "oracle" and self.tracking == "belief" else ""
@@ -122,11 +154,7 @@ class NavigationPolicy(ModelPolicy):
     def reset(self, env: Any) -> None:
         """Render the goal image at the route's end and find its node; start a new episode trace."""
         super().reset(env)
-        end_sim, heading_sim = env.route.pose_at(float(env.route.length))
-        from vint_adapt.geometry import sim_to_world
-
-        end_world, end_yaw = sim_to_world(np.asarray(end_sim), float(heading_sim))
-        self.goal_image = render_goal_frame(env, end_sim, heading_sim)
+        end_world, end_yaw, self.goal_image = route_goal(env)
         position, _ = env.ego_pose()
         if self.mode == "direct":  # no map: nothing to localise or plan
             self.episodes.append({"route_length": float(env.route.length), "positions": [np.asarray(position)[:2]]})
@@ -204,18 +232,6 @@ class NavigationPolicy(ModelPolicy):
         scored = found[2] if found is not None else None
         return self._drive(self.topomap.images[subgoal], None if scored is None else scored.towards(subgoal))
 
-    def _drive(self, image: np.ndarray, scored: tuple[float, torch.Tensor] | None = None) -> np.ndarray:
-        """Waypoints towards a goal image: the localiser's (distance, actions) when its forward already scored
-        this image from this context, else a policy step."""
-        from vint_adapt.evaluation.goals import batch_goal
-
-        self.last_goal_frame = image
-        if scored is None:
-            dist, actions = self.decide(batch_goal(torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)))
-            scored = float(dist.reshape(-1)[0]), actions
-        self.last_dist, actions = scored
-        return actions[0, :, :2].double().numpy() * self.normalizer
-
     def _localize(self, context: Any, position: np.ndarray, yaw: float, around: int | None, frames: int = 1
                   ) -> tuple[int, float, Any]:
         """(node, distance in frames, the model's :class:`Localization` or None) among the candidates around
@@ -282,7 +298,7 @@ def route_chain(env: Any, node_every: int, metres_per_frame: float) -> TopoMap:
     every ``node_every`` frames of arc (``node_every * metres_per_frame`` metres) with the camera's view from
     the lane centre there (no traffic), joined in order by traversal edges, the last node at the route's end."""
     from vint_adapt.geometry import sim_to_world
-    from vint_adapt.navigation.topomap import TRAVERSAL
+    from vint_adapt.navigation.topomap import chain_map
 
     length = float(env.route.length)
     arcs = np.append(np.arange(0.0, length, node_every * metres_per_frame), length)
@@ -292,10 +308,7 @@ def route_chain(env: Any, node_every: int, metres_per_frame: float) -> TopoMap:
         images.append(render_goal_frame(env, sim_xy, heading))  # as recorded by a drive along the lane centre
         world_xy, yaw = sim_to_world(np.asarray(sim_xy), float(heading))
         poses.append([*np.asarray(world_xy)[:2], float(yaw)])
-    count = len(arcs)
-    edges = [(i, i + 1, float(node_every), TRAVERSAL) for i in range(count - 1)]
-    return TopoMap(np.stack(images), np.zeros(count, int), np.arange(count) * node_every, np.asarray(poses), edges,
-                   town=env.config.name, settings={"kind": "route chain"})
+    return chain_map(np.stack(images), np.asarray(poses), node_every, env.config.name, {"kind": "route chain"})
 
 
 def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int = 1

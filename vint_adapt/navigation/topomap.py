@@ -75,6 +75,16 @@ class TopoMap:
         return counts
 
 
+def chain_map(images: np.ndarray, pose: np.ndarray, node_every: int, town: str | None,
+              settings: dict[str, Any]) -> TopoMap:
+    """A single-traversal map: ``images`` (uint8 ``[N, H, W, 3]``) every ``node_every`` frames, recorded at
+    ``pose`` (``[N, 3]``, evaluation only), joined in order by traversal edges of ``node_every`` frames."""
+    count = len(images)
+    edges = [(i, i + 1, float(node_every), TRAVERSAL) for i in range(count - 1)]
+    return TopoMap(np.asarray(images), np.zeros(count, int), np.arange(count) * node_every,
+                   np.asarray(pose, dtype=float).reshape(count, 3), edges, town=town, settings=settings)
+
+
 def node_spacing_m(topomap: TopoMap) -> float:
     """The map's node spacing in metres: the median length of its traversal edges between recorded poses (nan
     for a map without any)."""
