@@ -38,6 +38,7 @@ from pathlib import Path
 os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from common import device_name, interleaved_medians, load_average  # noqa: E402
 
@@ -100,9 +101,8 @@ def _with_stepper(policy: ModelPolicy, stepper: ViNTPolicy) -> ModelPolicy:
 
 def _frame_bank(count: int) -> TopoMap:
     """A bank of ``count`` random camera-sized frames: the proposer's cost depends on their number, not content."""
-    frames = torch.randint(0, 256, (count, *IMAGE_SIZE, 3), dtype=torch.uint8).numpy()
-    return TopoMap(frames, torch.zeros(count, dtype=torch.long).numpy(), torch.arange(count).numpy(),
-                   torch.zeros(count, 3).double().numpy())
+    frames = np.random.default_rng(0).integers(0, 256, (count, *IMAGE_SIZE, 3), dtype=np.uint8)
+    return TopoMap(frames, np.zeros(count, int), np.arange(count), np.zeros((count, 3)))
 
 
 def main(argv: list[str] | None = None) -> dict:
