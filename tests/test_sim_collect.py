@@ -80,6 +80,10 @@ def test_loader_reads_collection(dataset, meta):
     assert trajs[0].info["route"] and trajs[0].metric_waypoint_spacing == meta["metric_waypoint_spacing"]
     # the drives of a collection share their town's world frame, and say so (data.cross_drive pairs them)
     assert {t.info["town"] for t in trajs} == {"target"}
+    # their top-down frames' scale as loaded (data.lateral_shift moves them by whole pixels), resize included
+    assert {t.info["topdown_metres_per_pixel"] for t in trajs} == {0.4}
+    half = load_dataset(dataset, "train", image_size=(32, 42))
+    assert half[0].info["topdown_metres_per_pixel"] == pytest.approx(0.4 * 85 / 42)
 
 
 def test_all_commands_and_recoveries_occur(meta):

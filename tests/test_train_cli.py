@@ -277,6 +277,13 @@ def test_colour_jitter_through_the_cached_frozen_encoder_is_a_clear_error(worksp
     assert proc.returncode != 0 and "data.colour_jitter=0.5" in proc.stderr and "data.feature_cache=false" in proc.stderr
 
 
+def test_lateral_shift_through_the_cached_frozen_encoder_is_a_clear_error(workspace: Path, tiny_backbone: Path) -> None:
+    proc = run_cli("task=gps_frozen_encoder", "data.lateral_shift=0.5", *TINY, f"backbone.checkpoint={tiny_backbone}",
+                   f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={workspace / 'shift_frozen'}",
+                   cwd=workspace, check=False)
+    assert proc.returncode != 0 and "data.lateral_shift" in proc.stderr and "frozen encoder" in proc.stderr
+
+
 def test_missing_backbone_names_the_command(workspace: Path) -> None:
     empty = f"paths.cache_dir={workspace / 'empty_cache'}"
     with hydra_context() as compose:

@@ -358,6 +358,12 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     if cfg.optim.recalibrate_frozen_bn and resume is None:  # a resumed run has its statistics in the checkpoint
         adapt_frozen_batchnorm(cfg, model, train)
     features, offsets, mirror_offset = frozen_obs_features(cfg, model, train, val)
+    if cfg.data.lateral_shift and (features is not None or cfg.data.window_group > 1):
+        # both look a context frame up by its row in a per-frame table, which a shifted frame is not in
+        raise ValueError("data.lateral_shift moves each item's frames sideways, which the frozen encoder's cached "
+                         "features (a frozen observation encoder) and shared-frame batches (data.window_group > 1) "
+                         "cannot follow: use it with a recipe that trains the observation encoder and "
+                         "data.window_group=1, or set data.lateral_shift=0")
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
         window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,

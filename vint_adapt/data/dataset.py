@@ -11,6 +11,7 @@ from torch.utils.data import Dataset
 from vint_adapt.data.augment import check_strength, mirror_item
 from vint_adapt.data.cross_drive import CrossDriveMatches
 from vint_adapt.data.labels import action_labels, goal_in_ego_frame, label_normalizer
+from vint_adapt.data.lateral_shift import EgoBox, draw_shift_pixels, recovered_actions, shift_frames
 from vint_adapt.data.sampling import (
     SamplingConfig,
     TrainingVariation,
@@ -40,7 +41,9 @@ class ViNTDataset(Dataset):
     with ``cross_drive`` p > 0 a positive image goal is, with probability p, taken from another drive of the
     town that passed the sample's place (:class:`~vint_adapt.data.cross_drive.CrossDriveMatches`, within
     ``cross_drive_radius_m``): same distance label, no action label; with ``history_dropout`` p the past
-    context frames are the current one; with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
+    context frames are the current one; with ``lateral_shift`` p the car is moved sideways by up to
+    ``lateral_shift_max_m`` and its labels steer it back (:mod:`vint_adapt.data.lateral_shift`; top-down frames
+    of known scale only); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
     data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored
     frames).
 
@@ -81,6 +84,12 @@ class ViNTDataset(Dataset):
         self.mirror_offset = mirror_offset
         # data.history_dropout: items whose past context frames are all their current frame, with this probability
         self.history_dropout = check_strength(variation.history_dropout, "data.history_dropout")
+        # data.lateral_shift: items moved sideways with this probability (data/lateral_shift.py)
+        self.lateral_shift = check_strength(variation.lateral_shift, "data.lateral_shift")
+        self.lateral_shift_max_m = float(variation.lateral_shift_max_m)
+        self.lateral_shift_recovery_s = float(variation.lateral_shift_recovery_s)
+        if self.lateral_shift:
+            self._check_lateral_shift()
         # data.cross_drive: positive image goals from another drive of the town, with this probability
         self.cross_drive = check_strength(variation.cross_drive, "data.cross_drive")
         self.cross_drive_matches = None
@@ -104,6 +113,20 @@ class ViNTDataset(Dataset):
         self.samples = build_samples_index(lengths, self.config, excluded)
         self.goals_index = build_goals_index(lengths)
         self._epoch = torch.zeros((), dtype=torch.int64).share_memory_()
+
+    def _check_lateral_shift(self) -> None:
+        if self.lateral_shift_max_m <= 0 or self.lateral_shift_recovery_s <= 0:
+            raise ValueError("data.lateral_shift_max_m and data.lateral_shift_recovery_s must be > 0, got "
+                             f"{self.lateral_shift_max_m} and {self.lateral_shift_recovery_s}")
+        unknown = [t.name for t in self.trajectories if not t.info.get("topdown_metres_per_pixel")]
+        if unknown:
+            raise ValueError(f"data.lateral_shift moves heading-up top-down frames sideways, but {len(unknown)} "
+                             f"trajectories (e.g. {unknown[0]}) are not top-down frames of known scale (the "
+                             "simulator's top-down collections record it; forward cameras and users' datasets "
+                             "cannot be shifted): set data.lateral_shift=0")
+        for trajectory in self.trajectories:
+            draw_shift_pixels(np.random.default_rng(0), self.lateral_shift_max_m,
+                              float(trajectory.info["topdown_metres_per_pixel"]))  # raises when under a pixel
 
     @property
     def epoch(self) -> int:
@@ -137,6 +160,9 @@ class ViNTDataset(Dataset):
         if self.history_dropout and rng.random() < self.history_dropout:  # drawn after the goal, as mirroring
             context_times = np.full_like(context_times, sample.curr_time)
         obs = frames_to_channels(traj.frames[context_times])
+        shift = 0
+        if self.lateral_shift and rng.random() < self.lateral_shift:
+            shift = draw_shift_pixels(rng, self.lateral_shift_max_m, float(traj.info["topdown_metres_per_pixel"]))
 
         actions, goal_pos = action_labels(
             traj.position,
@@ -156,6 +182,8 @@ class ViNTDataset(Dataset):
             goal_pos = goal_in_ego_frame(traj.position[sample.curr_time], traj.yaw[sample.curr_time],
                                          other.position[draw.goal_time],
                                          label_normalizer(traj.metric_waypoint_spacing, spacing, self.normalize))
+        if shift:
+            obs, actions, goal_pos = self._shifted(traj, obs, actions, goal_pos, shift)
         goal = self.task.training_goal(draw, self.trajectories, goal_pos)
 
         item = {
@@ -173,3 +201,15 @@ class ViNTDataset(Dataset):
         if self.mirror and rng.random() < self.mirror:  # drawn after the goal: the goal draws stay as without
             item = mirror_item(item, self.task, self.mirror_offset)
         return item
+
+    def _shifted(self, traj: Trajectory, obs: torch.Tensor, actions: np.ndarray, goal_pos: np.ndarray,
+                 pixels: int) -> tuple[torch.Tensor, np.ndarray, np.ndarray]:
+        """An item's frames and labels with the car ``pixels`` columns to its left (data/lateral_shift.py)."""
+        scale = float(traj.info["topdown_metres_per_pixel"])
+        cfg = self.config
+        normalizer = label_normalizer(traj.metric_waypoint_spacing, cfg.waypoint_spacing, self.normalize)
+        offset = pixels * scale / normalizer  # label units
+        times = np.arange(1, cfg.len_traj_pred + 1) * cfg.waypoint_spacing / traj.fps
+        frames = shift_frames(obs, pixels, EgoBox.of_frame(obs.shape[1], obs.shape[2], scale))
+        actions = recovered_actions(actions, offset, times, self.lateral_shift_recovery_s)
+        return frames, actions, np.asarray(goal_pos, dtype=np.float64) - np.array([0.0, offset])

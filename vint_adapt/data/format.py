@@ -226,7 +226,18 @@ def load_dataset(root: str | Path, split: str = "train", metric_waypoint_spacing
     infos = (meta or {}).get("trajectories", {})
     # our collections' poses share their town's world frame: the town names it (data/cross_drive.py pairs drives)
     town = {"town": meta["town_name"]} if meta and meta.get("town_name") else {}
+    town.update(_topdown_scale(meta, image_size))
     return [Trajectory(name=scan.name, frames=frames[offsets[k]:offsets[k + 1]], position=scan.position,
                        yaw=scan.yaw, metric_waypoint_spacing=spacing, fps=fps,
                        info={**town, **infos.get(scan.name, {})})
             for k, scan in enumerate(scans)]
+
+
+def _topdown_scale(meta: dict | None, image_size: tuple[int, int]) -> dict:
+    """``{"topdown_metres_per_pixel": m}`` of a collection of heading-up top-down frames as loaded at
+    ``image_size`` (the collected scale times the resize), or nothing when the frames are not top-down ones of
+    a known scale (a forward camera, a user's dataset); ``data.lateral_shift`` needs it."""
+    town, collected = (meta or {}).get("town") or {}, (meta or {}).get("image_size")
+    if town.get("camera", "topdown") != "topdown" or not town.get("camera_scale") or not collected:
+        return {}
+    return {"topdown_metres_per_pixel": float(town["camera_scale"]) * float(collected[1]) / float(image_size[1])}

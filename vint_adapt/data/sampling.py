@@ -49,6 +49,13 @@ class TrainingVariation:
     # learn to read its lane offset from the current frame (results/README.md, session 18, the offset probe).
     # Evaluation always gives the real history.
     history_dropout: float = 0.0
+    # 0..1: the probability an item's car is moved sideways, up to lateral_shift_max_m either way in whole pixels
+    # of its heading-up top-down frames, with labels that return it to its path as a critically damped motion of
+    # time constant lateral_shift_recovery_s (data/lateral_shift.py): the few target drives sit near the lane
+    # centre, so an image-goal policy sees little off-centre driving to learn to read its offset from
+    lateral_shift: float = 0.0
+    lateral_shift_max_m: float = 1.2
+    lateral_shift_recovery_s: float = 0.5
     # 0..1: the probability a positive image goal is taken from another drive of the town that passed the
     # item's place within cross_drive_radius_m (data/cross_drive.py): within one drive context and goal show
     # the same traffic, so the distance head can learn traffic continuity instead of the place, which a map
