@@ -207,3 +207,12 @@ bash results/session27/explore_val.sh
 # pixels and the pose localising, exploration, and the far goal image
 "$PY" -m vint_adapt -m +experiment=s20_test_image seed=0 task.skip_done=true
 bash results/session27/nav_val.sh
+
+# session 28 (issues 18, 19): data.lateral_shift for image goals chosen on val (seeds 0-1, then p = 1 and 2 m at
+# seed 0; the offset probe of the seed-0 pair)
+bash results/session28/val_rows.sh
+# then the test rows, 4 target trajectories, seeds 0-2: image_finetune and scratch, both with the shift
+"$PY" -m vint_adapt -m +experiment=s28_test_image_shift
+"$PY" -m vint_adapt.results outputs/s28/test --out results/table_session28.csv
+# and the shifted image model (val run, seed 0) over the val town's 300 m routes
+bash results/session28/nav_val.sh
