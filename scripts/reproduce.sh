@@ -211,8 +211,14 @@ bash results/session27/nav_val.sh
 # session 28 (issues 18, 19): data.lateral_shift for image goals chosen on val (seeds 0-1, then p = 1 and 2 m at
 # seed 0; the offset probe of the seed-0 pair)
 bash results/session28/val_rows.sh
-# then the test rows, 4 target trajectories, seeds 0-2: image_finetune and scratch, both with the shift
+# and for the whole-model routing recipe (seed 0)
+"$PY" -m vint_adapt -m +experiment=s28_val_routing_shift
+"$PY" -m vint_adapt.results outputs/s28/val --out results/table_session28_val.csv
+# then the test rows, 4 target trajectories: image_finetune and scratch with the shift (seeds 0-2), command_adapt
+# with it (seeds 0-2) and scratch routing with it (seeds 0-1: seed 2 did not fit session 28)
 "$PY" -m vint_adapt -m +experiment=s28_test_image_shift
+"$PY" -m vint_adapt -m +experiment=s28_test_routing_shift task=command_adapt
+"$PY" -m vint_adapt -m +experiment=s28_test_routing_shift task=scratch seed=0,1
 "$PY" -m vint_adapt.results outputs/s28/test --out results/table_session28.csv
 # and the shifted image model (val run, seed 0) over the val town's 300 m routes
 bash results/session28/nav_val.sh
