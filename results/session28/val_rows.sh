@@ -15,4 +15,4 @@ V=outputs/s28/val
 "$PY" -m vint_adapt.evaluation.offset_probe $V/image_finetune_act1-4_shift0.0_h0.06_s0/model.pt \
   $V/image_finetune_act1-4_shift0.5_h0.06_s0/model.pt --town val --points 40 --labels base shift0.5 \
   --out results/session28/offset_probe_val.json
-"$PY" -m vint_adapt.results $V --out results/table_session28_val.csv  
+"$PY" -m vint_adapt.results $V --out results/table_session28_val.csv
