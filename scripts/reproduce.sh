@@ -215,9 +215,9 @@ bash results/session28/val_rows.sh
 "$PY" -m vint_adapt -m +experiment=s28_val_routing_shift
 "$PY" -m vint_adapt.results outputs/s28/val --out results/table_session28_val.csv
 # then the test rows, 4 target trajectories: image_finetune and scratch with the shift (seeds 0-2), command_adapt
-# and scratch routing with it (seeds 0-1: seed 2 did not fit session 28)
+# and scratch routing with it (seeds 0-2)
 "$PY" -m vint_adapt -m +experiment=s28_test_image_shift
-"$PY" -m vint_adapt -m +experiment=s28_test_routing_shift seed=0,1
+"$PY" -m vint_adapt -m +experiment=s28_test_routing_shift
 "$PY" -m vint_adapt.results outputs/s28/test --out results/table_session28.csv
 # and the shifted image model (val run, seed 0) over the val town's 300 m routes
 bash results/session28/nav_val.sh
