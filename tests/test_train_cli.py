@@ -282,6 +282,7 @@ def test_lateral_shift_through_the_cached_frozen_encoder_is_a_clear_error(worksp
                    f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={workspace / 'shift_frozen'}",
                    cwd=workspace, check=False)
     assert proc.returncode != 0 and "data.lateral_shift" in proc.stderr and "frozen encoder" in proc.stderr
+    assert "data.feature_cache=false" in proc.stderr  # the way to shift through a frozen encoder
 
 
 def test_missing_backbone_names_the_command(workspace: Path) -> None:

@@ -170,6 +170,27 @@ def build_run_model(cfg: DictConfig) -> tuple[torch.nn.Module, ViNT, dict[str, A
     return trainable, model, spec, base, bool(base) and new_adapter
 
 
+def caches_obs_features(cfg: DictConfig, model: torch.nn.Module) -> bool:
+    """Whether training reads the observation encoder's per-frame features from the feature cache (a frozen ViNT
+    encoder, ``data.feature_cache`` on, no LoRA) instead of encoding each step's frames."""
+    from vint_adapt.model.freezing import is_frozen
+
+    # a GNM's encoder sees its frames stacked, never one at a time: nothing per frame to cache
+    return bool(isinstance(model, ViNT) and is_frozen(model.obs_encoder) and cfg.data.feature_cache
+                and not cfg.lora.enabled)
+
+
+def check_lateral_shift(cfg: DictConfig, model: torch.nn.Module) -> None:
+    """A clear error, before any data or features are prepared, when ``data.lateral_shift`` cannot reach the
+    frames: cached encoder features and shared-frame batches both look a context frame up by its row in a
+    per-frame table, which a shifted frame is not in."""
+    if cfg.data.lateral_shift and (caches_obs_features(cfg, model) or cfg.data.window_group > 1):
+        raise ValueError("data.lateral_shift moves each item's frames sideways, which the frozen encoder's cached "
+                         "features (a frozen observation encoder) and shared-frame batches (data.window_group > 1) "
+                         "cannot follow: set data.feature_cache=false to shift through a frozen encoder, use "
+                         "data.window_group=1, or set data.lateral_shift=0")
+
+
 def frozen_obs_features(
     cfg: DictConfig, model: ViNT, train: list, val: list
 ) -> tuple[torch.Tensor | None, tuple[list[int], list[int]] | None, int | None]:
@@ -180,11 +201,7 @@ def frozen_obs_features(
     mirror offset)``, or Nones when the encoder trains (or LoRA wraps the model). With ``data.mirror`` the
     table also holds the features of the left-right flipped training frames, from the mirror offset on.
     """
-    from vint_adapt.model.freezing import is_frozen
-
-    # a GNM's encoder sees its frames stacked, never one at a time: nothing per frame to cache
-    if not (isinstance(model, ViNT) and is_frozen(model.obs_encoder) and cfg.data.feature_cache
-            and not cfg.lora.enabled):
+    if not caches_obs_features(cfg, model):
         return None, None, None
     from vint_adapt.model.feature_cache import FrameFeatureCache
 
@@ -353,17 +370,12 @@ def run_training(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     pl.seed_everything(cfg.seed, workers=True, verbose=False)
     task = goal_task(cfg)
     trainable, model, spec, base, fresh_adapter = build_run_model(cfg)
+    check_lateral_shift(cfg, model)
     train, val, roots = load_run_data(cfg)
     sampling = SamplingConfig.from_config(cfg.data, cfg.backbone.context_size, cfg.backbone.len_traj_pred)
     if cfg.optim.recalibrate_frozen_bn and resume is None:  # a resumed run has its statistics in the checkpoint
         adapt_frozen_batchnorm(cfg, model, train)
     features, offsets, mirror_offset = frozen_obs_features(cfg, model, train, val)
-    if cfg.data.lateral_shift and (features is not None or cfg.data.window_group > 1):
-        # both look a context frame up by its row in a per-frame table, which a shifted frame is not in
-        raise ValueError("data.lateral_shift moves each item's frames sideways, which the frozen encoder's cached "
-                         "features (a frozen observation encoder) and shared-frame batches (data.window_group > 1) "
-                         "cannot follow: use it with a recipe that trains the observation encoder and "
-                         "data.window_group=1, or set data.lateral_shift=0")
     datamodule = ViNTDataModule(
         train, val, task, sampling, cfg.data.batch_size, cfg.data.num_workers, cfg.seed, frame_offsets=offsets,
         window_group=cfg.data.window_group, learn_angle=cfg.backbone.learn_angle,

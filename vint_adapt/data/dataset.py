@@ -11,7 +11,13 @@ from torch.utils.data import Dataset
 from vint_adapt.data.augment import check_strength, mirror_item
 from vint_adapt.data.cross_drive import CrossDriveMatches
 from vint_adapt.data.labels import action_labels, goal_in_ego_frame, label_normalizer
-from vint_adapt.data.lateral_shift import EgoBox, draw_shift_pixels, recovered_actions, shift_frames
+from vint_adapt.data.lateral_shift import (
+    EgoBox,
+    draw_shift_pixels,
+    max_shift_pixels,
+    recovered_actions,
+    shift_frames,
+)
 from vint_adapt.data.sampling import (
     SamplingConfig,
     TrainingVariation,
@@ -124,9 +130,8 @@ class ViNTDataset(Dataset):
                              f"trajectories (e.g. {unknown[0]}) are not top-down frames of known scale (the "
                              "simulator's top-down collections record it; forward cameras and users' datasets "
                              "cannot be shifted): set data.lateral_shift=0")
-        for trajectory in self.trajectories:
-            draw_shift_pixels(np.random.default_rng(0), self.lateral_shift_max_m,
-                              float(trajectory.info["topdown_metres_per_pixel"]))  # raises when under a pixel
+        for trajectory in self.trajectories:  # raises when the largest shift is under a pixel
+            max_shift_pixels(self.lateral_shift_max_m, float(trajectory.info["topdown_metres_per_pixel"]))
 
     @property
     def epoch(self) -> int:

@@ -21,6 +21,7 @@ a position goal moves by ``-d`` in the car's frame. The temporal distance label 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,6 +45,7 @@ class EgoBox:
     right: int
 
     @classmethod
+    @functools.lru_cache(maxsize=None)  # one layout per frame size and scale; asked for on every shifted item
     def of_frame(cls, height: int, width: int, metres_per_pixel: float) -> "EgoBox":
         """Every pixel the ego's rectangle touches, even partly, in a ``height x width`` heading-up frame."""
         from vint_adapt.sim.camera import EGO_ROW_FRACTION
@@ -86,11 +88,10 @@ def recovered_actions(actions: np.ndarray, offset: float, times: np.ndarray, tau
     units), returning to the original path as :func:`recovery_fraction` says; ``times`` [H] in seconds."""
     actions = np.asarray(actions, dtype=np.float64)
     xy = actions[:, :2]
+    step = np.diff(np.concatenate([np.zeros((1, 2)), xy], axis=0), axis=0)  # from the car to each waypoint in turn
     if actions.shape[1] == 4:
         heading = np.arctan2(actions[:, 3], actions[:, 2])
     else:  # no heading labels: the path's direction from its own points
-        path = np.concatenate([np.zeros((1, 2)), xy], axis=0)
-        step = np.diff(path, axis=0)
         heading = np.arctan2(step[:, 1], step[:, 0])
     r, dr = recovery_fraction(times, tau)
     normal = np.stack([-np.sin(heading), np.cos(heading)], axis=1)
@@ -98,19 +99,23 @@ def recovered_actions(actions: np.ndarray, offset: float, times: np.ndarray, tau
     out[:, :2] = xy + offset * r[:, None] * normal - np.array([0.0, offset])
     if actions.shape[1] == 4:
         # the return's lateral velocity against the path's speed (label units a second) turns the heading
-        path = np.concatenate([np.zeros((1, 2)), xy], axis=0)
         dt = np.diff(np.concatenate([[0.0], times]))
-        speed = np.linalg.norm(np.diff(path, axis=0), axis=1) / np.maximum(dt, 1e-9)
+        speed = np.linalg.norm(step, axis=1) / np.maximum(dt, 1e-9)
         turned = heading + np.arctan2(offset * dr, np.maximum(speed, 1e-6))
         out[:, 2], out[:, 3] = np.cos(turned), np.sin(turned)
     return out
 
 
-def draw_shift_pixels(rng: np.random.Generator, max_metres: float, metres_per_pixel: float) -> int:
-    """A non-zero whole-pixel shift, uniform over ``1 .. floor(max_metres / metres_per_pixel)`` either way."""
+def max_shift_pixels(max_metres: float, metres_per_pixel: float) -> int:
+    """The largest whole-pixel shift within ``max_metres``, or a ValueError when not even one pixel fits."""
     most = int(np.floor(max_metres / metres_per_pixel + 1e-9))
     if most < 1:
         raise ValueError(f"data.lateral_shift_max_m={max_metres} is less than one pixel ({metres_per_pixel} m) of "
                          "these frames: no shift can be drawn")
-    magnitude = int(rng.integers(1, most + 1))
+    return most
+
+
+def draw_shift_pixels(rng: np.random.Generator, max_metres: float, metres_per_pixel: float) -> int:
+    """A non-zero whole-pixel shift, uniform over ``1 .. max_shift_pixels(...)`` either way."""
+    magnitude = int(rng.integers(1, max_shift_pixels(max_metres, metres_per_pixel) + 1))
     return magnitude if rng.random() < 0.5 else -magnitude
