@@ -14,13 +14,17 @@ from tests.conftest import compose_config
 from vint_adapt.config import validate
 from vint_adapt.data import ViNTDataset
 from vint_adapt.data.lateral_shift import EgoBox, recovered_actions, recovery_fraction, shift_frames
-from vint_adapt.data.sampling import TrainingVariation
+from vint_adapt.data.sampling import TrainingVariation, window_runs
+from vint_adapt.data.transforms import distinct_frames, frame_keys, normalize_frames
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.geometry import wrap_angle
+from vint_adapt import ViNT
 from vint_adapt.registry import get_task
 from vint_adapt.sim.camera import TopDownCamera
 from vint_adapt.sim.env import EgoVehicle
 from vint_adapt.sim.towns import get_town, load_town_config
+from vint_adapt.training.datamodule import collate, trajectory_offsets
+from vint_adapt.training.module import ViNTModule
 
 
 @pytest.fixture(scope="module")
@@ -116,6 +120,37 @@ def test_shifted_items_move_frames_labels_and_a_position_goal_together() -> None
     assert {-3, -2, -1, 1, 2, 3} <= set(offsets)
     image = _dataset("image", 1.0)[0]  # an image goal is the frame it was: the place to reach
     assert torch.equal(image["goal"], _dataset("image", 0.0)[0]["goal"])
+
+
+def test_shared_frame_runs_move_alike_and_their_frames_are_told_apart_by_shift() -> None:
+    drives = [_drive(), _drive()]
+    options = dict(variation=TrainingVariation(lateral_shift=0.5), frame_offsets=trajectory_offsets(drives),
+                   shift_group=4)
+    first, second = (ViNTDataset(drives, get_task("image")(), seed=seed, **options) for seed in (3, 4))
+    runs = window_runs([sample.traj_index for sample in first.samples], 4)
+    shifts = [[int(first[i]["shift_pixels"]) for i in run] for run in runs]
+    assert all(len(set(run)) == 1 for run in shifts)  # one draw per run of shared frames
+    assert {run[0] for run in shifts} > {0} and 0 in {run[0] for run in shifts}  # both moved and kept runs
+    # one run with two different shifts in one batch (two seeds): the rows alone would merge their frames
+    run = next(r for r in runs if int(first[r[0]]["shift_pixels"]) != int(second[r[0]]["shift_pixels"]))
+    batch = collate([first[i] for i in run] + [second[i] for i in run])
+    frames, index = distinct_frames(batch["obs"], frame_keys(batch))
+    assert torch.equal(frames[index].reshape(batch["obs"].shape), batch["obs"])
+    assert frames.shape[0] == 2 * len(torch.unique(batch["obs_index"]))  # still shared within each shift
+    # the training module's shared-frame path hands the model each item's own frames
+    model = ViNT(context_size=5, len_traj_pred=5, mha_num_attention_layers=1).eval()
+    seen = {}
+    encode = model.forward_shared_frames
+
+    def spy(frames, context_index, goal):
+        seen.update(frames=frames, context_index=context_index)
+        return encode(frames, context_index, goal)
+
+    model.forward_shared_frames = spy
+    with torch.no_grad():
+        ViNTModule(model, share_frames=True).predict_batch(batch)
+    rebuilt = seen["frames"][seen["context_index"]].reshape(batch["obs"].shape)
+    torch.testing.assert_close(rebuilt, normalize_frames(batch["obs"]))
 
 
 def test_what_cannot_be_shifted_is_refused_by_name() -> None:

@@ -182,13 +182,12 @@ def caches_obs_features(cfg: DictConfig, model: torch.nn.Module) -> bool:
 
 def check_lateral_shift(cfg: DictConfig, model: torch.nn.Module) -> None:
     """A clear error, before any data or features are prepared, when ``data.lateral_shift`` cannot reach the
-    frames: cached encoder features and shared-frame batches both look a context frame up by its row in a
-    per-frame table, which a shifted frame is not in."""
-    if cfg.data.lateral_shift and (caches_obs_features(cfg, model) or cfg.data.window_group > 1):
+    frames: cached encoder features look a context frame up by its row in a per-frame table, which a shifted
+    frame is not in (shared-frame batches key their frames by row and shift, so they can)."""
+    if cfg.data.lateral_shift and caches_obs_features(cfg, model):
         raise ValueError("data.lateral_shift moves each item's frames sideways, which the frozen encoder's cached "
-                         "features (a frozen observation encoder) and shared-frame batches (data.window_group > 1) "
-                         "cannot follow: set data.feature_cache=false to shift through a frozen encoder, use "
-                         "data.window_group=1, or set data.lateral_shift=0")
+                         "features (a frozen observation encoder) cannot follow: set data.feature_cache=false to "
+                         "shift through a frozen encoder, or set data.lateral_shift=0")
 
 
 def frozen_obs_features(

@@ -26,12 +26,16 @@ from vint_adapt.data.sampling import (
     build_samples_index,
     perturbed_motion,
     sample_rng,
+    window_runs,
 )
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.data.transforms import frames_to_channels
 
 if TYPE_CHECKING:
     from vint_adapt.tasks.base import TaskSpec
+
+
+SHIFT_RUN_STREAM = 1  # sample_rng's stream for a run's lateral shift, apart from its first item's own draws
 
 
 class ViNTDataset(Dataset):
@@ -49,7 +53,8 @@ class ViNTDataset(Dataset):
     ``cross_drive_radius_m``): same distance label, no action label; with ``history_dropout`` p the past
     context frames are the current one; with ``lateral_shift`` p the car is moved sideways by up to
     ``lateral_shift_max_m`` and its labels steer it back (:mod:`vint_adapt.data.lateral_shift`; top-down frames
-    of known scale only); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
+    of known scale only; with ``shift_group`` k > 1 each run of k consecutive windows of a trajectory, the runs
+    shared-frame batches are made of, takes one draw, so its windows' frames stay the same frames); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
     data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored
     frames).
 
@@ -70,6 +75,7 @@ class ViNTDataset(Dataset):
         skip_perturbed: bool = True,
         variation: TrainingVariation | None = None,
         mirror_offset: int | None = None,
+        shift_group: int = 1,
     ) -> None:
         self.trajectories = list(trajectories)
         # with offsets (each trajectory's first row in a per-frame table), items also carry ``obs_index``: the
@@ -118,6 +124,12 @@ class ViNTDataset(Dataset):
         excluded = [perturbed_motion(t.info) for t in self.trajectories] if skip_perturbed else None
         self.samples = build_samples_index(lengths, self.config, excluded)
         self.goals_index = build_goals_index(lengths)
+        # data.lateral_shift with shared frames: each sample's run (its first index) draws the run's one shift
+        self._shift_run_start = None
+        if self.lateral_shift and int(shift_group) > 1:
+            self._shift_run_start = np.empty(len(self.samples), dtype=np.int64)
+            for run in window_runs([sample.traj_index for sample in self.samples], int(shift_group)):
+                self._shift_run_start[run] = run[0]
         self._epoch = torch.zeros((), dtype=torch.int64).share_memory_()
 
     def _check_lateral_shift(self) -> None:
@@ -165,9 +177,7 @@ class ViNTDataset(Dataset):
         if self.history_dropout and rng.random() < self.history_dropout:  # drawn after the goal, as mirroring
             context_times = np.full_like(context_times, sample.curr_time)
         obs = frames_to_channels(traj.frames[context_times])
-        shift = 0
-        if self.lateral_shift and rng.random() < self.lateral_shift:
-            shift = draw_shift_pixels(rng, self.lateral_shift_max_m, float(traj.info["topdown_metres_per_pixel"]))
+        shift = self._draw_shift(rng, epoch, index, traj)
 
         actions, goal_pos = action_labels(
             traj.position,
@@ -203,9 +213,22 @@ class ViNTDataset(Dataset):
         if self.frame_offsets is not None:
             item["obs_index"] = torch.from_numpy(self.frame_offsets[sample.traj_index] + context_times)
             item["traj_index"] = torch.tensor(sample.traj_index, dtype=torch.int64)
+            if self.lateral_shift:  # a shifted frame is not its row's frame: shared frames are keyed by both
+                item["shift_pixels"] = torch.tensor(shift, dtype=torch.int64)
         if self.mirror and rng.random() < self.mirror:  # drawn after the goal: the goal draws stay as without
             item = mirror_item(item, self.task, self.mirror_offset)
         return item
+
+    def _draw_shift(self, rng: np.random.Generator, epoch: int, index: int, traj: Trajectory) -> int:
+        """The whole pixels the item's car is moved to its left (0: not moved): drawn from the item's own
+        generator, or, with a ``shift_group``, from its run's, so every window of the run moves alike."""
+        if not self.lateral_shift:
+            return 0
+        if self._shift_run_start is not None:
+            rng = sample_rng(self.seed, epoch, int(self._shift_run_start[index]), stream=SHIFT_RUN_STREAM)
+        if rng.random() >= self.lateral_shift:
+            return 0
+        return draw_shift_pixels(rng, self.lateral_shift_max_m, float(traj.info["topdown_metres_per_pixel"]))
 
     def _shifted(self, traj: Trajectory, obs: torch.Tensor, actions: np.ndarray, goal_pos: np.ndarray,
                  pixels: int) -> tuple[torch.Tensor, np.ndarray, np.ndarray]:

@@ -158,9 +158,25 @@ def build_goals_index(traj_lengths: Sequence[int]) -> np.ndarray:
     ).astype(np.int64)
 
 
-def sample_rng(seed: int, epoch: int, index: int) -> np.random.Generator:
-    """Independent generator for sample ``index`` of ``epoch``: reproducible across workers and resumes."""
-    return np.random.default_rng([int(seed), int(epoch), int(index)])
+def sample_rng(seed: int, epoch: int, index: int, stream: int = 0) -> np.random.Generator:
+    """Independent generator for sample ``index`` of ``epoch``: reproducible across workers and resumes.
+    ``stream`` > 0 gives another independent generator for the same sample (stream 0 is the item's own)."""
+    key = [int(seed), int(epoch), int(index)] + ([int(stream)] if stream else [])
+    return np.random.default_rng(key)
+
+
+def window_runs(traj_indices: Sequence[int], size: int) -> list[list[int]]:
+    """Sample indices cut into runs of up to ``size`` consecutive windows of one trajectory (``traj_indices``:
+    each sample's trajectory, in index order; only a trajectory's last run is shorter)."""
+    runs: list[list[int]] = []
+    previous = None
+    for index, traj_index in enumerate(traj_indices):
+        if runs and previous == traj_index and len(runs[-1]) < size:
+            runs[-1].append(index)
+        else:
+            runs.append([index])
+        previous = traj_index
+    return runs
 
 
 def draw_negative(rng: np.random.Generator, goals_index: np.ndarray, config: SamplingConfig) -> GoalDraw:

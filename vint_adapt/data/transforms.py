@@ -49,3 +49,14 @@ def distinct_frames(obs: torch.Tensor, frame_keys: torch.Tensor) -> tuple[torch.
     first = torch.full((keys.numel(),), inverse.numel(), dtype=positions.dtype, device=inverse.device)
     first.scatter_reduce_(0, inverse, positions, reduce="amin")  # each key's first occurrence in the batch
     return flat[first], inverse.reshape(batch, frames_per_sample)
+
+
+def frame_keys(batch: dict[str, torch.Tensor]) -> torch.Tensor:
+    """One id per context frame of a batch (equal ids = the same pixels), for :func:`distinct_frames`: the
+    frames' rows in the per-frame table (``obs_index``), told apart by ``shift_pixels`` when the items carry a
+    lateral shift (``data.lateral_shift``: a shifted frame shows other pixels than its row)."""
+    rows = batch["obs_index"]
+    if "shift_pixels" not in batch:
+        return rows
+    span = 2 * batch["obs"].shape[-1]  # a shift is narrower than the frame, so row * span + shift is one-to-one
+    return rows * span + batch["shift_pixels"].to(rows.dtype)[:, None] + span // 2

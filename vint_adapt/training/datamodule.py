@@ -12,7 +12,7 @@ import torch
 from torch.utils.data import DataLoader, Sampler
 
 from vint_adapt.data.dataset import ViNTDataset
-from vint_adapt.data.sampling import SamplingConfig, TrainingVariation
+from vint_adapt.data.sampling import SamplingConfig, TrainingVariation, window_runs
 from vint_adapt.data.trajectory import Trajectory
 
 
@@ -26,16 +26,8 @@ def trajectory_offsets(trajectories: Sequence[Trajectory]) -> list[int]:
 
 def window_groups(dataset: ViNTDataset, size: int) -> list[list[int]]:
     """The dataset's sample indices cut into runs of up to ``size`` consecutive windows of one trajectory
-    (neighbours in the samples index; only a trajectory's last run is shorter)."""
-    groups: list[list[int]] = []
-    previous = None
-    for index, sample in enumerate(dataset.samples):
-        if groups and previous == sample.traj_index and len(groups[-1]) < size:
-            groups[-1].append(index)
-        else:
-            groups.append([index])
-        previous = sample.traj_index
-    return groups
+    (:func:`~vint_adapt.data.sampling.window_runs`)."""
+    return window_runs([sample.traj_index for sample in dataset.samples], size)
 
 
 class EpochShuffleSampler(Sampler[int]):
@@ -125,8 +117,10 @@ class ViNTDataModule(pl.LightningDataModule):
         if mirror_offset is None and frame_offsets is None:
             mirror_offset = sum(len(t) for t in train)
         options = dict(learn_angle=learn_angle, skip_perturbed=skip_perturbed)
+        # a run of window_group windows takes one lateral shift, so its frames stay shared
         self.train_set = ViNTDataset(train, task, sampling, seed=seed, frame_offsets=train_offsets,
-                                     variation=variation, mirror_offset=mirror_offset, **options)
+                                     variation=variation, mirror_offset=mirror_offset, shift_group=window_group,
+                                     **options)
         self.val_set = (ViNTDataset(val, task, sampling, seed=seed + 1, frame_offsets=val_offsets, **options)
                         if val else None)
         if len(self.train_set) == 0:

@@ -12,7 +12,7 @@ from torch import nn
 
 from vint_adapt.config import OptimConfig
 from vint_adapt.data.augment import check_strength, colour_augment_batch
-from vint_adapt.data.transforms import distinct_frames, normalize_frames
+from vint_adapt.data.transforms import distinct_frames, frame_keys, normalize_frames
 from vint_adapt.model.freezing import frozen_submodules, set_train_mode
 from vint_adapt.model.vint import GOAL_ADAPTER_MODULES
 from vint_adapt.training.loss import compute_losses
@@ -240,7 +240,7 @@ class ViNTModule(pl.LightningModule):
         # shared frames in training with window groups, and always in eval mode (the same outputs, fewer encodes)
         if (self.share_frames or not self.training) and "obs_index" in batch and hasattr(self.model,
                                                                                         "forward_shared_frames"):
-            frames, context_index = distinct_frames(batch["obs"], batch["obs_index"])
+            frames, context_index = distinct_frames(batch["obs"], frame_keys(batch))
             return self.model.forward_shared_frames(normalize_frames(frames), context_index,
                                                     prepare_goal(batch["goal"]))
         return self(batch["obs"], batch["goal"])
