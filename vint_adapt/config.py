@@ -360,6 +360,7 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("data.history_dropout", _unit_interval, "in [0, 1]"), ("data.cross_drive", _unit_interval, "in [0, 1]"),
     ("data.cross_drive_radius_m", _positive, "> 0"), ("data.lateral_shift", _unit_interval, "in [0, 1]"),
     ("data.lateral_shift_max_m", _positive, "> 0"), ("data.lateral_shift_recovery_s", _positive, "> 0"),
+    ("data.heading_shift", _unit_interval, "in [0, 1]"), ("data.heading_shift_max_deg", _positive, "> 0"),
     ("data.metric_waypoint_spacing", _positive, "> 0"),
     ("optim.lr", _non_negative, ">= 0"), ("optim.weight_decay", _non_negative, ">= 0"),
     ("optim.warmup_epochs", _non_negative, ">= 0"), ("optim.min_lr_ratio", _unit_interval, "in [0, 1]"),

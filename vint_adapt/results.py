@@ -47,7 +47,8 @@ PLOT_NAME = "success_vs_data.png"
 # the training-data options a row shows, by their ``data.*`` names (:func:`data_options`), with their words in
 # a recipe's short description (:func:`recipe_tag`); a new augmentation or goal option is one entry here
 DATA_OPTIONS = {"colour_jitter": "jitter", "mirror": "mirror", "history_dropout": "history dropout",
-                "cross_drive": "cross-drive goals", "lateral_shift": "lateral shift"}
+                "cross_drive": "cross-drive goals", "lateral_shift": "lateral shift",
+                "heading_shift": "heading shift"}
 # the distance head on the training run's validation split (runs made before these were logged: empty)
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (

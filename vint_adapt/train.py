@@ -181,13 +181,14 @@ def caches_obs_features(cfg: DictConfig, model: torch.nn.Module) -> bool:
 
 
 def check_lateral_shift(cfg: DictConfig, model: torch.nn.Module) -> None:
-    """A clear error, before any data or features are prepared, when ``data.lateral_shift`` cannot reach the
-    frames: cached encoder features look a context frame up by its row in a per-frame table, which a shifted
-    frame is not in (shared-frame batches key their frames by row and shift, so they can)."""
-    if cfg.data.lateral_shift and caches_obs_features(cfg, model):
-        raise ValueError("data.lateral_shift moves each item's frames sideways, which the frozen encoder's cached "
-                         "features (a frozen observation encoder) cannot follow: set data.feature_cache=false to "
-                         "shift through a frozen encoder, or set data.lateral_shift=0")
+    """A clear error, before any data or features are prepared, when ``data.lateral_shift`` or
+    ``data.heading_shift`` cannot reach the frames: cached encoder features look a context frame up by its row in
+    a per-frame table, which a moved frame is not in (shared-frame batches key their frames by row and move)."""
+    for option in ("lateral_shift", "heading_shift"):
+        if cfg.data[option] and caches_obs_features(cfg, model):
+            raise ValueError(f"data.{option} moves each item's frames, which the frozen encoder's cached features "
+                             "(a frozen observation encoder) cannot follow: set data.feature_cache=false to move "
+                             f"them through a frozen encoder, or set data.{option}=0")
 
 
 def frozen_obs_features(

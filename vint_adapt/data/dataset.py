@@ -12,10 +12,15 @@ from vint_adapt.data.augment import check_strength, mirror_item
 from vint_adapt.data.cross_drive import CrossDriveMatches
 from vint_adapt.data.labels import action_labels, goal_in_ego_frame, label_normalizer
 from vint_adapt.data.lateral_shift import (
+    YAW_STEP_DEG,
     EgoBox,
     draw_shift_pixels,
+    draw_yaw_steps,
     max_shift_pixels,
+    max_yaw_steps,
+    moved_goal,
     recovered_actions,
+    rotate_frames,
     shift_frames,
 )
 from vint_adapt.data.sampling import (
@@ -35,7 +40,7 @@ if TYPE_CHECKING:
     from vint_adapt.tasks.base import TaskSpec
 
 
-SHIFT_RUN_STREAM = 1  # sample_rng's stream for a run's lateral shift, apart from its first item's own draws
+SHIFT_RUN_STREAM = 1  # sample_rng's stream for a run's shift and turn, apart from its first item's own draws
 
 
 class ViNTDataset(Dataset):
@@ -52,9 +57,10 @@ class ViNTDataset(Dataset):
     town that passed the sample's place (:class:`~vint_adapt.data.cross_drive.CrossDriveMatches`, within
     ``cross_drive_radius_m``): same distance label, no action label; with ``history_dropout`` p the past
     context frames are the current one; with ``lateral_shift`` p the car is moved sideways by up to
-    ``lateral_shift_max_m`` and its labels steer it back (:mod:`vint_adapt.data.lateral_shift`; top-down frames
-    of known scale only; with ``shift_group`` k > 1 each run of k consecutive windows of a trajectory, the runs
-    shared-frame batches are made of, takes one draw, so its windows' frames stay the same frames); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
+    ``lateral_shift_max_m``, with ``heading_shift`` p turned by up to ``heading_shift_max_deg``, and its labels
+    steer it back (:mod:`vint_adapt.data.lateral_shift`; top-down frames of known scale only; with
+    ``shift_group`` k > 1 each run of k consecutive windows of a trajectory, the runs shared-frame batches are
+    made of, takes one draw, so its windows' frames stay the same frames); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
     data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored
     frames).
 
@@ -96,12 +102,16 @@ class ViNTDataset(Dataset):
         self.mirror_offset = mirror_offset
         # data.history_dropout: items whose past context frames are all their current frame, with this probability
         self.history_dropout = check_strength(variation.history_dropout, "data.history_dropout")
-        # data.lateral_shift: items moved sideways with this probability (data/lateral_shift.py)
+        # data.lateral_shift / data.heading_shift: items moved sideways / turned with these probabilities, each
+        # drawn on its own (data/lateral_shift.py)
         self.lateral_shift = check_strength(variation.lateral_shift, "data.lateral_shift")
         self.lateral_shift_max_m = float(variation.lateral_shift_max_m)
         self.lateral_shift_recovery_s = float(variation.lateral_shift_recovery_s)
-        if self.lateral_shift:
-            self._check_lateral_shift()
+        self.heading_shift = check_strength(variation.heading_shift, "data.heading_shift")
+        self.heading_shift_max_deg = float(variation.heading_shift_max_deg)
+        self.moves_view = bool(self.lateral_shift or self.heading_shift)
+        if self.moves_view:
+            self._check_viewpoint()
         # data.cross_drive: positive image goals from another drive of the town, with this probability
         self.cross_drive = check_strength(variation.cross_drive, "data.cross_drive")
         self.cross_drive_matches = None
@@ -124,26 +134,30 @@ class ViNTDataset(Dataset):
         excluded = [perturbed_motion(t.info) for t in self.trajectories] if skip_perturbed else None
         self.samples = build_samples_index(lengths, self.config, excluded)
         self.goals_index = build_goals_index(lengths)
-        # data.lateral_shift with shared frames: each sample's run (its first index) draws the run's one shift
+        # shifts and turns with shared frames: each sample's run (its first index) draws the run's one move
         self._shift_run_start = None
-        if self.lateral_shift and int(shift_group) > 1:
+        if self.moves_view and int(shift_group) > 1:
             self._shift_run_start = np.empty(len(self.samples), dtype=np.int64)
             for run in window_runs([sample.traj_index for sample in self.samples], int(shift_group)):
                 self._shift_run_start[run] = run[0]
         self._epoch = torch.zeros((), dtype=torch.int64).share_memory_()
 
-    def _check_lateral_shift(self) -> None:
-        if self.lateral_shift_max_m <= 0 or self.lateral_shift_recovery_s <= 0:
+    def _check_viewpoint(self) -> None:
+        option = "data.lateral_shift" if self.lateral_shift else "data.heading_shift"
+        if self.lateral_shift_recovery_s <= 0 or (self.lateral_shift and self.lateral_shift_max_m <= 0):
             raise ValueError("data.lateral_shift_max_m and data.lateral_shift_recovery_s must be > 0, got "
                              f"{self.lateral_shift_max_m} and {self.lateral_shift_recovery_s}")
         unknown = [t.name for t in self.trajectories if not t.info.get("topdown_metres_per_pixel")]
         if unknown:
-            raise ValueError(f"data.lateral_shift moves heading-up top-down frames sideways, but {len(unknown)} "
+            raise ValueError(f"{option} moves the car in heading-up top-down frames, but {len(unknown)} "
                              f"trajectories (e.g. {unknown[0]}) are not top-down frames of known scale (the "
                              "simulator's top-down collections record it; forward cameras and users' datasets "
-                             "cannot be shifted): set data.lateral_shift=0")
-        for trajectory in self.trajectories:  # raises when the largest shift is under a pixel
-            max_shift_pixels(self.lateral_shift_max_m, float(trajectory.info["topdown_metres_per_pixel"]))
+                             f"cannot be moved): set {option}=0")
+        if self.heading_shift:
+            max_yaw_steps(self.heading_shift_max_deg)  # raises below one step
+        if self.lateral_shift:
+            for trajectory in self.trajectories:  # raises when the largest shift is under a pixel
+                max_shift_pixels(self.lateral_shift_max_m, float(trajectory.info["topdown_metres_per_pixel"]))
 
     @property
     def epoch(self) -> int:
@@ -177,7 +191,7 @@ class ViNTDataset(Dataset):
         if self.history_dropout and rng.random() < self.history_dropout:  # drawn after the goal, as mirroring
             context_times = np.full_like(context_times, sample.curr_time)
         obs = frames_to_channels(traj.frames[context_times])
-        shift = self._draw_shift(rng, epoch, index, traj)
+        shift, turn = self._draw_move(rng, epoch, index, traj)
 
         actions, goal_pos = action_labels(
             traj.position,
@@ -197,8 +211,8 @@ class ViNTDataset(Dataset):
             goal_pos = goal_in_ego_frame(traj.position[sample.curr_time], traj.yaw[sample.curr_time],
                                          other.position[draw.goal_time],
                                          label_normalizer(traj.metric_waypoint_spacing, spacing, self.normalize))
-        if shift:
-            obs, actions, goal_pos = self._shifted(traj, obs, actions, goal_pos, shift)
+        if shift or turn:
+            obs, actions, goal_pos = self._moved(traj, obs, actions, goal_pos, shift, turn)
         goal = self.task.training_goal(draw, self.trajectories, goal_pos)
 
         item = {
@@ -213,31 +227,38 @@ class ViNTDataset(Dataset):
         if self.frame_offsets is not None:
             item["obs_index"] = torch.from_numpy(self.frame_offsets[sample.traj_index] + context_times)
             item["traj_index"] = torch.tensor(sample.traj_index, dtype=torch.int64)
-            if self.lateral_shift:  # a shifted frame is not its row's frame: shared frames are keyed by both
-                item["shift_pixels"] = torch.tensor(shift, dtype=torch.int64)
+            if self.moves_view:  # a moved frame is not its row's frame: shared frames are keyed by both
+                item["view_shift"] = torch.tensor([shift, turn], dtype=torch.int64)
         if self.mirror and rng.random() < self.mirror:  # drawn after the goal: the goal draws stay as without
             item = mirror_item(item, self.task, self.mirror_offset)
         return item
 
-    def _draw_shift(self, rng: np.random.Generator, epoch: int, index: int, traj: Trajectory) -> int:
-        """The whole pixels the item's car is moved to its left (0: not moved): drawn from the item's own
-        generator, or, with a ``shift_group``, from its run's, so every window of the run moves alike."""
-        if not self.lateral_shift:
-            return 0
+    def _draw_move(self, rng: np.random.Generator, epoch: int, index: int, traj: Trajectory) -> tuple[int, int]:
+        """The whole pixels the item's car is moved to its left and the whole ``YAW_STEP_DEG`` steps it is turned
+        to its left (0, 0: not moved): drawn from the item's own generator, or, with a ``shift_group``, from its
+        run's, so every window of the run moves alike."""
+        if not self.moves_view:
+            return 0, 0
         if self._shift_run_start is not None:
             rng = sample_rng(self.seed, epoch, int(self._shift_run_start[index]), stream=SHIFT_RUN_STREAM)
-        if rng.random() >= self.lateral_shift:
-            return 0
-        return draw_shift_pixels(rng, self.lateral_shift_max_m, float(traj.info["topdown_metres_per_pixel"]))
+        shift = turn = 0
+        if self.lateral_shift and rng.random() < self.lateral_shift:
+            shift = draw_shift_pixels(rng, self.lateral_shift_max_m, float(traj.info["topdown_metres_per_pixel"]))
+        if self.heading_shift and rng.random() < self.heading_shift:
+            turn = draw_yaw_steps(rng, self.heading_shift_max_deg)
+        return shift, turn
 
-    def _shifted(self, traj: Trajectory, obs: torch.Tensor, actions: np.ndarray, goal_pos: np.ndarray,
-                 pixels: int) -> tuple[torch.Tensor, np.ndarray, np.ndarray]:
-        """An item's frames and labels with the car ``pixels`` columns to its left (data/lateral_shift.py)."""
+    def _moved(self, traj: Trajectory, obs: torch.Tensor, actions: np.ndarray, goal_pos: np.ndarray,
+               pixels: int, turn_steps: int) -> tuple[torch.Tensor, np.ndarray, np.ndarray]:
+        """An item's frames and labels with the car ``pixels`` columns to its left and turned ``turn_steps``
+        steps to its left (data/lateral_shift.py)."""
         scale = float(traj.info["topdown_metres_per_pixel"])
         cfg = self.config
         normalizer = label_normalizer(traj.metric_waypoint_spacing, cfg.waypoint_spacing, self.normalize)
         offset = pixels * scale / normalizer  # label units
+        yaw = float(np.deg2rad(turn_steps * YAW_STEP_DEG))
         times = np.arange(1, cfg.len_traj_pred + 1) * cfg.waypoint_spacing / traj.fps
-        frames = shift_frames(obs, pixels, EgoBox.of_frame(obs.shape[1], obs.shape[2], scale))
-        actions = recovered_actions(actions, offset, times, self.lateral_shift_recovery_s)
-        return frames, actions, np.asarray(goal_pos, dtype=np.float64) - np.array([0.0, offset])
+        ego = EgoBox.of_frame(obs.shape[1], obs.shape[2], scale)
+        frames = rotate_frames(shift_frames(obs, pixels, ego), yaw, ego)  # moved sideways, then turned in place
+        actions = recovered_actions(actions, offset, times, self.lateral_shift_recovery_s, yaw)
+        return frames, actions, moved_goal(goal_pos, offset, yaw)

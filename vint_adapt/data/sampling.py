@@ -55,7 +55,12 @@ class TrainingVariation:
     # centre, so an image-goal policy sees little off-centre driving to learn to read its offset from
     lateral_shift: float = 0.0
     lateral_shift_max_m: float = 1.2
-    lateral_shift_recovery_s: float = 0.5
+    lateral_shift_recovery_s: float = 0.5  # the return's time constant, for turned items too
+    # 0..1: the probability an item's car is turned about its centre, up to heading_shift_max_deg either way
+    # (whole 0.5-degree steps), its frames rotated and its labels returning to the path the same way: the
+    # shifted policy reads its heading at -3.5 where the autopilot steers at -10 and weaves on val (session 29)
+    heading_shift: float = 0.0
+    heading_shift_max_deg: float = 5.0
     # 0..1: the probability a positive image goal is taken from another drive of the town that passed the
     # item's place within cross_drive_radius_m (data/cross_drive.py): within one drive context and goal show
     # the same traffic, so the distance head can learn traffic continuity instead of the place, which a map

@@ -53,10 +53,12 @@ def distinct_frames(obs: torch.Tensor, frame_keys: torch.Tensor) -> tuple[torch.
 
 def frame_keys(batch: dict[str, torch.Tensor]) -> torch.Tensor:
     """One id per context frame of a batch (equal ids = the same pixels), for :func:`distinct_frames`: the
-    frames' rows in the per-frame table (``obs_index``), told apart by ``shift_pixels`` when the items carry a
-    lateral shift (``data.lateral_shift``: a shifted frame shows other pixels than its row)."""
+    frames' rows in the per-frame table (``obs_index``), told apart by ``view_shift`` (pixels, turn steps) when
+    the items carry one (``data.lateral_shift`` / ``data.heading_shift``: a moved frame shows other pixels than
+    its row)."""
     rows = batch["obs_index"]
-    if "shift_pixels" not in batch:
+    if "view_shift" not in batch:
         return rows
-    span = 2 * batch["obs"].shape[-1]  # a shift is narrower than the frame, so row * span + shift is one-to-one
-    return rows * span + batch["shift_pixels"].to(rows.dtype)[:, None] + span // 2
+    view = batch["view_shift"].to(rows.dtype)[:, None, :].expand(*rows.shape, -1)
+    table = torch.cat([rows[..., None], view], dim=-1).reshape(-1, 1 + view.shape[-1])
+    return torch.unique(table, dim=0, return_inverse=True)[1].reshape(rows.shape)
