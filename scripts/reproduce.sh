@@ -221,3 +221,18 @@ bash results/session28/val_rows.sh
 "$PY" -m vint_adapt.results outputs/s28/test --out results/table_session28.csv
 # and the shifted image model (val run, seed 0) over the val town's 300 m routes
 bash results/session28/nav_val.sh
+
+# session 29 (issue 18): the lateral shift's return quicker (tau 0.3 s, seeds 0-1; 0.2 s at seed 0), the heading
+# shift (seeds 0-1), for the image recipe on val
+"$PY" -m vint_adapt -m +experiment=s29_val_image_recovery seed=0,1
+"$PY" -m vint_adapt -m +experiment=s29_val_image_recovery data.lateral_shift_recovery_s=0.2
+"$PY" -m vint_adapt -m +experiment=s29_val_image_heading
+# the controller's look-ahead on val (session 28's shifted image model, evaluation only)
+bash results/session29/val_lookahead.sh
+# the continued pretraining with the shift (3 families, 3,000 steps) and its val rows against the shipped backbone
+"$PY" -m vint_adapt -m +experiment=s29_pretrain_shift
+bash results/session29/val_backbone.sh
+"$PY" -m vint_adapt.results outputs/s29/val --out results/table_session29_val.csv
+# then the test rows of the quicker return: image_finetune and scratch (seeds 0-2)
+"$PY" -m vint_adapt -m +experiment=s29_test_image_tau
+"$PY" -m vint_adapt.results outputs/s29/test --out results/table_session29.csv
