@@ -317,6 +317,26 @@ def test_recipes_of_one_family_are_kept_apart_only_where_a_family_has_several() 
     assert recipe_tag({"lr": None}) is None
     assert recipe_tag({"lr": 5e-4, "command_rule": "heading"}) == "lr 5e-4, commands by heading"
     assert recipe_tag({"lr": 5e-4, "command_rule": "lateral"}) == "lr 5e-4"  # the paper's rule goes unsaid
+    # the shift's return time is said where a shift is on and the time is not the default (0.5 s)
+    shift = {"lr": 1e-4, "lateral_shift": 0.5}
+    assert recipe_tag({**shift, "lateral_shift_recovery_s": 0.3}) == "lr 1e-4, lateral shift 0.5, return 0.3 s"
+    assert recipe_tag({**shift, "lateral_shift_recovery_s": 0.5}) == "lr 1e-4, lateral shift 0.5"
+    assert recipe_tag({"lr": 1e-4, "heading_shift": 0.5, "lateral_shift_recovery_s": 0.3}) == (
+        "lr 1e-4, heading shift 0.5, return 0.3 s")
+    assert recipe_tag({"lr": 1e-4, "lateral_shift_recovery_s": 0.3}) == "lr 1e-4"  # no shift: no return
+
+
+def test_a_continued_pretraining_row_names_the_backbone_it_made(tmp_path: Path) -> None:
+    from vint_adapt.results import record_row
+
+    job = tmp_path / "pretrain_more"
+    job.mkdir()
+    (job / "model.pt").write_bytes(b"weights")
+    record = {"run.kind": "train", "config.task.family": "Pretraining", "config.task.label": "Pretraining",
+              "config.task.init": "pretrained", "train.backbone": "vint_adapt/weights/vint_source80.pt"}
+    assert record_row(job, record)["backbone"] == str((job / "model.pt").resolve())  # not the one it started from
+    adapted = {**record, "config.task.family": "ViNT"}
+    assert record_row(job, adapted)["backbone"] == "vint_adapt/weights/vint_source80.pt"
 
 
 def test_routing_rows_name_their_command_rule(tmp_path: Path) -> None:

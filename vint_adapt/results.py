@@ -49,11 +49,14 @@ PLOT_NAME = "success_vs_data.png"
 DATA_OPTIONS = {"colour_jitter": "jitter", "mirror": "mirror", "history_dropout": "history dropout",
                 "cross_drive": "cross-drive goals", "lateral_shift": "lateral shift",
                 "heading_shift": "heading shift"}
+# settings of those options with columns of their own, named in a recipe only where the option is on and the
+# setting is not its default: {column: (how a recipe writes it, the options it belongs to)}
+DATA_SETTINGS = {"lateral_shift_recovery_s": ("return {} s", ("lateral_shift", "heading_shift"))}
 # the distance head on the training run's validation split (runs made before these were logged: empty)
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, "train_env", "data_hours", "data_fraction",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "train_env", "data_hours", "data_fraction",
     "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
     "goal_window_s", "command_rule", "episodes", "success", "in_lane", "collision_rate", "offroad_rate",
     "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
@@ -74,7 +77,7 @@ SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
-    "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, "data_hours", "data_fraction", "pool_hours",
+    "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "data_hours", "data_fraction", "pool_hours",
     "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
     "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
@@ -202,8 +205,9 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
         training = {
             "task": setting("task.name"), "goal": setting("task.goal"), "adapter": trained.get("train.adapter"),
             # the pretrained checkpoint a row adapted; a pretraining row's is the one it made
-            "init": setting("task.init"), "backbone": trained.get("train.backbone") or (
-                model if family == "Pretraining" else None),
+            # (a continued pretraining's own start is in its record, not here)
+            "init": setting("task.init"), "backbone": model if family == "Pretraining" else trained.get(
+                "train.backbone"),
             "freeze": "+".join(setting("task.freeze") or []), "lora": bool(setting("lora.enabled")),
             "lr": setting("optim.lr"), "adapter_lr": setting("optim.adapter_lr"),
             "adapter_only_steps": setting("optim.adapter_only_steps"), **data_options(setting),
@@ -317,11 +321,12 @@ def job_row(job: Path) -> dict[str, Any] | None:
 
 
 def data_options(setting: Callable[[str], Any]) -> dict[str, Any]:
-    """The :data:`DATA_OPTIONS` of a run, from ``setting("data.<name>")``; a run made before an option existed
-    ran at its default (:class:`~vint_adapt.config.DataConfig`'s), as ``task.skip_done`` also reads it."""
+    """The :data:`DATA_OPTIONS` and :data:`DATA_SETTINGS` of a run, from ``setting("data.<name>")``; a run made
+    before an option existed ran at its default (:class:`~vint_adapt.config.DataConfig`'s), as
+    ``task.skip_done`` also reads it."""
     from vint_adapt.config import DataConfig
 
-    values = {key: setting(f"data.{key}") for key in DATA_OPTIONS}
+    values = {key: setting(f"data.{key}") for key in (*DATA_OPTIONS, *DATA_SETTINGS)}
     return {key: getattr(DataConfig, key) if value is None else value for key, value in values.items()}
 
 
@@ -562,7 +567,15 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
     if row.get("adapter_lr") is not None and row["adapter_lr"] != row["lr"]:
         parts.append(f"adapter lr {_short_number(row['adapter_lr'])}")
     parts += [f"{words} {_short_number(row[key])}" for key, words in DATA_OPTIONS.items() if row.get(key)]
+    parts += [words.format(_short_number(row[key])) for key, (words, options) in DATA_SETTINGS.items()
+              if row.get(key) is not None and row[key] != _default_setting(key) and any(row.get(o) for o in options)]
     return ", ".join(parts)
+
+
+def _default_setting(key: str) -> Any:
+    from vint_adapt.config import DataConfig
+
+    return getattr(DataConfig, key)
 
 
 def domain_tag(row: dict[str, Any]) -> str:
