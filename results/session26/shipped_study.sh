@@ -5,7 +5,8 @@
 # trajectories and zero-shot (20), scratch at 4 (21), both at 1 (22, 23), SimCLR (24), the 2- and 16-trajectory
 # points (25), GNM's routing and image rows (25, run in 26), the 2-trajectory image point (26), and from session
 # 27 the GNM (19, 25) and SimCLR (24) tables regenerated with seeds 0-2 and the ViNT-FE and LoRA image rows (27),
-# and session 28's rows trained with data.lateral_shift (images and routing, the shipped backbone and scratch).
+# session 28's rows trained with data.lateral_shift (images and routing, the shipped backbone and scratch), and
+# session 29's image rows with the shift's quicker return (data.lateral_shift_recovery_s=0.3).
 # Run from the repository root.
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
@@ -13,4 +14,5 @@ mkdir -p results/shipped
 "$PY" -m vint_adapt.results results/table_session16.csv results/table_session19.csv results/table_session20.csv \
   results/table_session21.csv results/table_session22.csv results/table_session23.csv results/table_session24.csv \
   results/table_session25.csv results/table_session25_gnm.csv results/table_session26.csv \
-  results/table_session27.csv results/table_session28.csv --out results/shipped/table.csv --plot --notebook
+  results/table_session27.csv results/table_session28.csv results/table_session29.csv --out results/shipped/table.csv \
+  --plot --notebook
