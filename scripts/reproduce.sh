@@ -232,6 +232,9 @@ bash results/session29/val_lookahead.sh
 # the continued pretraining with the shift (3 families, 3,000 steps) and its val rows against the shipped backbone
 "$PY" -m vint_adapt -m +experiment=s29_pretrain_shift
 bash results/session29/val_backbone.sh
+# routing (command_adapt + shift) with the quicker return, seed 0
+"$PY" -m vint_adapt -m +experiment=s28_val_routing_shift data.lateral_shift=0.5 data.lateral_shift_recovery_s=0.3 \
+  hydra.sweep.dir=outputs/s29/val hydra.sweep.subdir=command_adapt_shift0.5_tau0.3_h0.06_s0
 "$PY" -m vint_adapt.results outputs/s29/val --out results/table_session29_val.csv
 # then the test rows of the quicker return: image_finetune and scratch (seeds 0-2)
 "$PY" -m vint_adapt -m +experiment=s29_test_image_tau
