@@ -56,9 +56,9 @@ DATA_SETTINGS = {"lateral_shift_recovery_s": ("return {} s", ("lateral_shift", "
 DISTANCE_KEYS = ("dist_mae", "dist_spearman", "dist_negative_auc")
 COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
-    "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "train_env", "data_hours", "data_fraction",
-    "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace", "goal_lead_s",
-    "goal_window_s", "command_rule", "episodes", "success", "in_lane", "collision_rate", "offroad_rate",
+    "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "train_env", "data_hours",
+    "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
+    "goal_lead_s", "goal_window_s", "command_rule", "episodes", "success", "in_lane", "collision_rate", "offroad_rate",
     "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
     *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds", "global_steps", "trainable_params",
     "total_params",
@@ -77,9 +77,9 @@ SESSION15_DEFAULT_WINDOW = {"position": (0.75, 1.25), "routing": (1.25, 1.75)}
 EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
-    "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "data_hours", "data_fraction", "pool_hours",
-    "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS, "val_total_loss",
-    "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
+    "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "data_hours", "data_fraction",
+    "pool_hours", "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS,
+    "val_total_loss", "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
 INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
            "total_params"}
@@ -324,10 +324,8 @@ def data_options(setting: Callable[[str], Any]) -> dict[str, Any]:
     """The :data:`DATA_OPTIONS` and :data:`DATA_SETTINGS` of a run, from ``setting("data.<name>")``; a run made
     before an option existed ran at its default (:class:`~vint_adapt.config.DataConfig`'s), as
     ``task.skip_done`` also reads it."""
-    from vint_adapt.config import DataConfig
-
     values = {key: setting(f"data.{key}") for key in (*DATA_OPTIONS, *DATA_SETTINGS)}
-    return {key: getattr(DataConfig, key) if value is None else value for key, value in values.items()}
+    return {key: _default_setting(key) if value is None else value for key, value in values.items()}
 
 
 def evaluation_domain(evaluation: dict[str, Any]) -> dict[str, Any]:
@@ -573,6 +571,7 @@ def recipe_tag(row: dict[str, Any]) -> str | None:
 
 
 def _default_setting(key: str) -> Any:
+    """``data.<key>``'s default (:class:`~vint_adapt.config.DataConfig`'s)."""
     from vint_adapt.config import DataConfig
 
     return getattr(DataConfig, key)

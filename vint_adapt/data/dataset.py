@@ -60,9 +60,9 @@ class ViNTDataset(Dataset):
     ``lateral_shift_max_m``, with ``heading_shift`` p turned by up to ``heading_shift_max_deg``, and its labels
     steer it back (:mod:`vint_adapt.data.lateral_shift`; top-down frames of known scale only; with
     ``shift_group`` k > 1 each run of k consecutive windows of a trajectory, the runs shared-frame batches are
-    made of, takes one draw, so its windows' frames stay the same frames); with ``mirror`` p an item is mirrored left-right (:func:`~vint_adapt.
-    data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset`` rows further, at the mirrored
-    frames).
+    made of, takes one draw, so its windows' frames stay the same frames); with ``mirror`` p an item is mirrored
+    left-right (:func:`~vint_adapt.data.augment.mirror_item`; its ``obs_index`` then points ``mirror_offset``
+    rows further, at the mirrored frames).
 
     Draws depend only on ``(seed, epoch, index)``. The epoch sits in shared memory, so
     :meth:`set_epoch` reaches DataLoader workers, persistent ones included.
@@ -259,6 +259,7 @@ class ViNTDataset(Dataset):
         yaw = float(np.deg2rad(turn_steps * YAW_STEP_DEG))
         times = np.arange(1, cfg.len_traj_pred + 1) * cfg.waypoint_spacing / traj.fps
         ego = EgoBox.of_frame(obs.shape[1], obs.shape[2], scale)
-        frames = rotate_frames(shift_frames(obs, pixels, ego), yaw, ego)  # moved sideways, then turned in place
+        frames = shift_frames(obs, pixels, ego) if pixels else obs  # moved sideways, then turned in place
+        frames = rotate_frames(frames, yaw, ego) if turn_steps else frames
         actions = recovered_actions(actions, offset, times, self.lateral_shift_recovery_s, yaw)
         return frames, actions, moved_goal(goal_pos, offset, yaw)

@@ -10,8 +10,8 @@ shifted views, without their perspective error): its context frames are shifted 
 (``d = n * scale``, so the label is exact too), the ego car, which the camera draws at a fixed place, is
 painted back there, and the columns that enter are the edge column repeated. A car turned by ``psi`` about its
 centre sees the frame rotated about the ego's pixel by ``-psi`` (nearest pixels: resampling cannot redraw the
-ground's texture, but it keeps its roughness), its corners filled from the frame's edge; turns are whole multiples of :data:`YAW_STEP_DEG`, so
-the frames of a run of windows that share one turn are the same frames.
+ground's texture, but it keeps its roughness), its corners filled from the frame's edge; turns are whole
+multiples of :data:`YAW_STEP_DEG`, so the frames of a run of windows that share one turn are the same frames.
 
 The labels become the recovery an autopilot would drive from there: the lateral deviation from the original
 path decays as a critically damped return of time constant ``tau`` (``data.lateral_shift_recovery_s``, for both)
@@ -75,12 +75,29 @@ class EgoBox:
                    row=row, col=col)
 
 
+def _check_frames(frames: torch.Tensor) -> None:
+    if frames.dtype != torch.uint8 or frames.dim() != 3 or frames.shape[0] % 3:
+        raise ValueError(f"expected uint8 [3k, H, W] frames, got {frames.dtype} {tuple(frames.shape)}")
+
+
+def _repaint_ego(out: torch.Tensor, frames: torch.Tensor, ego: EgoBox) -> torch.Tensor:
+    """``out`` with the ego box painted back from ``frames``: the camera draws the car there in every frame."""
+    box = (slice(None), slice(ego.top, ego.bottom + 1), slice(ego.left, ego.right + 1))
+    out[box] = frames[box]
+    return out
+
+
+def _into_turned_frame(x: np.ndarray, y: np.ndarray, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """Car-frame coordinates as a car turned ``yaw`` radians to its left, at the same place, sees them."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return c * x + s * y, -s * x + c * y
+
+
 def shift_frames(frames: torch.Tensor, pixels: int, ego: EgoBox) -> torch.Tensor:
     """uint8 stacked top-down frames ``[3k, H, W]`` as seen from ``pixels`` columns to the left (> 0: the ground
     moves right), the ego car repainted at its place and the moved copy of it filled from the rows above and
     below it (linear in the row)."""
-    if frames.dtype != torch.uint8 or frames.dim() != 3 or frames.shape[0] % 3:
-        raise ValueError(f"expected uint8 [3k, H, W] frames, got {frames.dtype} {tuple(frames.shape)}")
+    _check_frames(frames)
     n, width = int(pixels), frames.shape[-1]
     if n == 0:
         return frames.clone()
@@ -96,17 +113,14 @@ def shift_frames(frames: torch.Tensor, pixels: int, ego: EgoBox) -> torch.Tensor
         top_row, bottom_row = out[:, above, left:right + 1].float(), out[:, below, left:right + 1].float()
         fill = top_row[:, None, :] * (1 - weight) + bottom_row[:, None, :] * weight
         out[:, ego.top:ego.bottom + 1, left:right + 1] = fill.round().to(torch.uint8)
-    box = (slice(None), slice(ego.top, ego.bottom + 1), slice(ego.left, ego.right + 1))
-    out[box] = frames[box]
-    return out
+    return _repaint_ego(out, frames, ego)
 
 
 def rotate_frames(frames: torch.Tensor, yaw: float, ego: EgoBox) -> torch.Tensor:
     """uint8 stacked top-down frames ``[3k, H, W]`` as seen by the car turned ``yaw`` radians to its left about its
     centre (> 0: the ground turns clockwise), each pixel the nearest one seen, the edge pixels repeated where the
     frame saw nothing, the ego car repainted at its place."""
-    if frames.dtype != torch.uint8 or frames.dim() != 3 or frames.shape[0] % 3:
-        raise ValueError(f"expected uint8 [3k, H, W] frames, got {frames.dtype} {tuple(frames.shape)}")
+    _check_frames(frames)
     if yaw == 0:
         return frames.clone()
     height, width = frames.shape[-2:]
@@ -119,9 +133,7 @@ def rotate_frames(frames: torch.Tensor, yaw: float, ego: EgoBox) -> torch.Tensor
     # as rough as a rendered one's (bilinear smooths it by a fifth, a cue that would tell turned items apart)
     out = torch.nn.functional.grid_sample(frames.float()[None], grid[None].float(), mode="nearest",
                                           padding_mode="border", align_corners=False)[0].to(torch.uint8)
-    box = (slice(None), slice(ego.top, ego.bottom + 1), slice(ego.left, ego.right + 1))
-    out[box] = frames[box]
-    return out
+    return _repaint_ego(out, frames, ego)
 
 
 def recovered_actions(actions: np.ndarray, offset: float, times: np.ndarray, tau: float,
@@ -144,9 +156,8 @@ def recovered_actions(actions: np.ndarray, offset: float, times: np.ndarray, tau
     deviation, rate = offset * r + drift * q, offset * dr + drift * dq
     normal = np.stack([-np.sin(heading), np.cos(heading)], axis=1)
     moved = xy + deviation[:, None] * normal - np.array([0.0, offset])  # from the displaced car, unturned axes
-    c, s = np.cos(yaw), np.sin(yaw)
     out = actions.copy()
-    out[:, 0], out[:, 1] = c * moved[:, 0] + s * moved[:, 1], -s * moved[:, 0] + c * moved[:, 1]
+    out[:, 0], out[:, 1] = _into_turned_frame(moved[:, 0], moved[:, 1], yaw)
     if actions.shape[1] == 4:
         # the return's lateral velocity against the path's speed turns the heading; the car's own turn is undone
         turned = heading + np.arctan2(rate, np.maximum(speed, 1e-6)) - yaw
@@ -157,9 +168,7 @@ def recovered_actions(actions: np.ndarray, offset: float, times: np.ndarray, tau
 def moved_goal(goal_pos: np.ndarray, offset: float, yaw: float) -> np.ndarray:
     """A position goal ``[2]`` (label units, car frame) as the car displaced ``offset`` left and turned ``yaw``
     left sees it."""
-    x, y = float(goal_pos[0]), float(goal_pos[1]) - offset
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([c * x + s * y, -s * x + c * y])
+    return np.array(_into_turned_frame(float(goal_pos[0]), float(goal_pos[1]) - offset, yaw))
 
 
 def max_shift_pixels(max_metres: float, metres_per_pixel: float) -> int:
