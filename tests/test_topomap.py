@@ -15,7 +15,7 @@ from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.data.transforms import frames_to_channels, normalize_frames
 from vint_adapt.model.vint import ViNT
 from vint_adapt.navigation.topomap import (SHORTCUT, TRAVERSAL, PoseDistance, ViNTDistance, add_shortcuts,
-                                           load_topomap, map_nodes, save_topomap)
+                                           load_topomap, map_nodes, node_spacing_m, save_topomap)
 
 SMALL = dict(context_size=1, len_traj_pred=3, mha_num_attention_heads=2, mha_num_attention_layers=1)
 
@@ -149,6 +149,13 @@ def test_topomap_recipe_maps_a_town(workspace: Path, tiny_backbone: Path, tmp_pa
     for bad in ("belief:radius=3", "window:temperature=2"):
         with pytest.raises(ValueError, match="variant"):
             parse_variant(bad)
+    lanes = tmp_path / "lanes"  # one drive along every lane: no distance model needed
+    run_cli(*common, "graph.source=lanes", f"hydra.run.dir={lanes}", cwd=workspace)
+    summary, topomap = json.loads((lanes / "summary.json").read_text()), load_topomap(lanes)
+    assert summary["source"] == "lanes" and summary["shortcut_edges"] == 0 and summary["nodes"] == len(topomap)
+    assert topomap.settings["source"] == "lanes" and topomap.town == "val"
+    assert topomap.settings["spacing_m"] == 32.0  # graph.node_every 16 frames apart at 8 m/s, 4 frames a second
+    assert node_spacing_m(topomap) <= 32.0  # lanes shorter than that get one node
     refused = run_cli(*common, f"hydra.run.dir={tmp_path / 'no_model'}", cwd=workspace, check=False)
     assert refused.returncode != 0 and "graph.distance=oracle" in refused.stderr
 
@@ -329,3 +336,45 @@ def test_belief_tracking_holds_the_road_where_the_window_rule_jumps_to_its_look_
     assert belief["steps"] == window["steps"] == len(range(1, 50, 2)) and belief["backward_jumps"] == 0.0
     with pytest.raises(ValueError, match="graph.tracking must be one of"):
         tracking_localizer(Localizer(_PositionReader(), topomap), "particles", 4)
+
+
+def test_a_lane_map_drives_every_lane_once_and_plans_along_the_roads() -> None:
+    import networkx as nx
+
+    from vint_adapt.geometry import sim_to_world
+    from vint_adapt.navigation.topomap import lane_map
+    from vint_adapt.sim.towns import get_town, resolve_town_config
+
+    town = get_town(resolve_town_config("val"))
+    views = []
+
+    def render(position: np.ndarray, heading: float) -> np.ndarray:  # each view marked with its call's number
+        views.append((np.asarray(position).copy(), heading))
+        return np.full((4, 5, 3), len(views) % 256, dtype=np.uint8)
+
+    topomap = lane_map(town, render, spacing_m=6.0, metres_per_frame=2.0)
+    assert len(topomap) == len(views) and topomap.kind_counts() == {TRAVERSAL: len(topomap.edges), SHORTCUT: 0}
+    assert topomap.images[:, 0, 0, 0].tolist() == [(i + 1) % 256 for i in range(len(topomap))]
+    per_lane = np.bincount(topomap.traversal, minlength=len(town.lane_indices))
+    for number, index in enumerate(town.lane_indices):  # evenly spaced on the centre line, the last at the end
+        lane, nodes = town.lane(index), np.flatnonzero(topomap.traversal == number)
+        assert per_lane[number] == max(1, round(lane.length / 6.0))
+        end_xy, end_yaw = sim_to_world(np.asarray(lane.position(lane.length, 0.0)), lane.heading_at(lane.length))
+        assert np.allclose(topomap.pose[nodes[-1]], [*end_xy, end_yaw])
+        arcs = lane.length * np.arange(1, len(nodes) + 1) / len(nodes)
+        assert topomap.frame[nodes].tolist() == np.round(arcs / 2.0).astype(int).tolist()  # frames from its start
+    graph = topomap.graph()
+    assert nx.is_strongly_connected(graph)  # a car can get from anywhere to anywhere, forwards
+    spacing = np.array([np.linalg.norm(topomap.pose[b, :2] - topomap.pose[a, :2]) for a, b, *_ in topomap.edges])
+    weights = np.array([w for _, _, w, _ in topomap.edges])
+    assert np.allclose(weights * 2.0, spacing, rtol=0.02, atol=0.05)  # frames of travel, at 2 m a frame
+    assert 4.0 < np.median(spacing) < 8.0
+    # the shortest path between two nodes follows the town's shortest lane route
+    lane_of = {index: number for number, index in enumerate(town.lane_indices)}
+    route = town.random_route(np.random.default_rng(3), min_length=200.0)
+    start = int(np.flatnonzero(topomap.traversal == lane_of[route[0]])[0])
+    goal = int(np.flatnonzero(topomap.traversal == lane_of[route[-1]])[-1])
+    path = nx.shortest_path(graph, start, goal, weight="weight")
+    assert list(dict.fromkeys(topomap.traversal[path].tolist())) == [lane_of[i] for i in route]
+    with pytest.raises(ValueError, match="positive node spacing"):
+        lane_map(town, render, spacing_m=0.0, metres_per_frame=2.0)

@@ -63,6 +63,13 @@ class GraphDistance(StrEnum):
     oracle = "oracle"  # the recorded poses (privileged: a reference)
 
 
+class GraphSource(StrEnum):
+    """What a topological map's nodes are recorded from (``graph.source``)."""
+
+    drives = "drives"  # the town's collected autopilot drives (data.pool_hours), shortcuts as graph.distance says
+    lanes = "lanes"  # one drive along every lane's centre, no traffic (navigation/topomap.py: lane_map)
+
+
 class GraphLocalizer(StrEnum):
     """What localises the car on a map while navigating (``graph.localize``)."""
 
@@ -239,8 +246,10 @@ class GraphConfig:
     """A topological map of the town (``task=topomap``): nodes from recorded traversals, shortcut edges where
     the distance says a node is reachable from another (vint_adapt/navigation/topomap.py)."""
 
+    source: GraphSource = GraphSource.drives
     node_every: int = 8  # frames between nodes along a traversal (2 s at 4 Hz, ~16 m at cruise speed)
-    shortcut_threshold: float = 4.0  # [frames] a predicted distance below this adds a shortcut edge
+    # [frames] a predicted distance below this adds a shortcut edge (maps of drives; a lane map has none)
+    shortcut_threshold: float = 4.0
     # model: ViNT's distance head (checkpoint=, image goals); oracle: the recorded poses (privileged, a reference)
     distance: GraphDistance = GraphDistance.model
     # navigating it (policy=navigate, task=navigate)

@@ -47,9 +47,10 @@ def needs_goal_frame(spec: TaskSpec) -> bool:
 def render_goal_frame(env: Any, position_sim: np.ndarray, heading_sim: float) -> np.ndarray:
     """The frame the env's camera would take with the ego at ``position_sim`` / ``heading_sim`` (highway-env
     frame) and no other vehicle or parked car anywhere: an image goal (module docstring)."""
-    ego = env.ego
+    from vint_adapt.sim.env import EgoVehicle  # its size, so a view needs no episode started
+
     pose = (np.asarray(position_sim), float(heading_sim))
-    return env.camera.render(*pose, [(*pose, ego.LENGTH, ego.WIDTH, "ego")])
+    return env.camera.render(*pose, [(*pose, EgoVehicle.LENGTH, EgoVehicle.WIDTH, "ego")])
 
 
 def route_goal_pose(env: Any, s: float) -> tuple[np.ndarray, float, np.ndarray, float]:

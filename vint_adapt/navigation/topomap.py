@@ -9,6 +9,11 @@ join them (a car drives forwards only):
   prediction. With ViNT's distance head (:class:`ViNTDistance`) these are the links the model believes in;
   :class:`PoseDistance` (privileged: the recorded poses) gives the map an oracle would build, for comparison.
 
+``graph.source=lanes`` (:func:`lane_map`) maps the town from one traversal of every lane of its road network
+instead, along each lane's centre with no traffic (as the official deployment records a route by driving it):
+a node every ``node_every`` frames of travel, each lane's last node joined to the first nodes of the lanes that
+follow it; the collected drives then only measure localisation.
+
 Saved as a folder (:func:`save_topomap` / :func:`load_topomap`)::
 
     graph.json    {"format": "vint_adapt.topomap", "version": 1, "town": <name>, "settings": {...},
@@ -29,6 +34,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 import torch
 
+from vint_adapt.config import GraphSource
 from vint_adapt.data.trajectory import Trajectory
 from vint_adapt.geometry import wrap_angle
 
@@ -83,6 +89,45 @@ def chain_map(images: np.ndarray, pose: np.ndarray, node_every: int, town: str |
     edges = [(i, i + 1, float(node_every), TRAVERSAL) for i in range(count - 1)]
     return TopoMap(np.asarray(images), np.zeros(count, int), np.arange(count) * node_every,
                    np.asarray(pose, dtype=float).reshape(count, 3), edges, town=town, settings=settings)
+
+
+def lane_map(town: Any, render: Callable[[np.ndarray, float], np.ndarray], spacing_m: float,
+             metres_per_frame: float, settings: dict[str, Any] | None = None) -> TopoMap:
+    """A map of ``town``'s road network driven once along every lane's centre (``graph.source=lanes``).
+
+    Each lane gets ``max(1, round(length / spacing_m))`` evenly spaced nodes, the last at its end (a junction's
+    entry is then one node, shared by the lanes leaving it), viewed by ``render(position_sim, heading_sim)``;
+    traversal edges join consecutive nodes of a lane and a lane's last node to the first node of each lane that
+    follows it, weighted by the arc between them in frames (metres / ``metres_per_frame``). A node's
+    ``traversal`` is its lane's position in ``town.lane_indices``, its ``frame`` the frames of travel from the
+    lane's start."""
+    from vint_adapt.geometry import sim_to_world
+
+    if spacing_m <= 0 or metres_per_frame <= 0:
+        raise ValueError(f"lane_map needs a positive node spacing and metres per frame, got {spacing_m} and "
+                         f"{metres_per_frame}")
+    images, traversal, frame, pose, edges = [], [], [], [], []
+    first, last, step = {}, {}, {}  # per lane: its first and last node, the arc between its nodes
+    for lane_number, index in enumerate(town.lane_indices):
+        lane = town.lane(index)
+        count = max(1, int(round(lane.length / spacing_m)))
+        arcs = lane.length * np.arange(1, count + 1) / count
+        first[index], last[index], step[index] = len(images), len(images) + count - 1, lane.length / count
+        for k, s in enumerate(arcs):
+            position_sim, heading_sim = np.asarray(lane.position(float(s), 0.0)), float(lane.heading_at(float(s)))
+            if k:
+                edges.append((len(images) - 1, len(images), step[index] / metres_per_frame, TRAVERSAL))
+            images.append(render(position_sim, heading_sim))
+            world_xy, yaw = sim_to_world(position_sim, heading_sim)
+            traversal.append(lane_number)
+            frame.append(int(round(s / metres_per_frame)))
+            pose.append([*np.asarray(world_xy)[:2], float(yaw)])
+    for index in town.lane_indices:
+        for following in town.successors[index]:
+            edges.append((last[index], first[following], step[following] / metres_per_frame, TRAVERSAL))
+    settings = {"source": "lanes", "spacing_m": float(spacing_m), **(settings or {})}
+    return TopoMap(np.stack(images), np.asarray(traversal), np.asarray(frame), np.asarray(pose, dtype=float),
+                   edges, town.config.name, settings)
 
 
 def node_spacing_m(topomap: TopoMap) -> float:
@@ -241,24 +286,45 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
     root = ensure_town_dataset(cfg.paths.cache_dir, town, cfg.data.pool_hours, cfg.data.collect_seed)
     # the map is built from the collection's train split; its test split (other drives) measures localisation
     trajectories, held_out = load_dataset(root, "train"), load_dataset(root, "test")
-    model = _distance_model(cfg) if cfg.graph.distance == "model" or cfg.checkpoint else None
-    context = int(model.context_size) if model is not None else int(cfg.backbone.context_size)
-    topomap = map_nodes(trajectories, cfg.graph.node_every, context, town.name)
-    if cfg.graph.distance == "model":
-        distance: DistanceFn = ViNTDistance(model, trajectories, topomap.traversal, topomap.frame)
+    from_lanes = cfg.graph.source == GraphSource.lanes
+    model = _distance_model(cfg) if (cfg.graph.distance == "model" and not from_lanes) or cfg.checkpoint else None
+    if from_lanes:  # one drive along every lane (no shortcuts: its edges already join every road)
+        topomap = town_lane_map(town, int(cfg.graph.node_every))
     else:
-        distance = PoseDistance(topomap.pose, metres_per_frame=float(trajectories[0].metric_waypoint_spacing))
-    add_shortcuts(topomap, distance, cfg.graph.shortcut_threshold)
-    topomap.settings.update(distance=cfg.graph.distance, checkpoint=cfg.checkpoint, dataset=str(root))
+        context = int(model.context_size) if model is not None else int(cfg.backbone.context_size)
+        topomap = map_nodes(trajectories, cfg.graph.node_every, context, town.name)
+        if cfg.graph.distance == "model":
+            distance: DistanceFn = ViNTDistance(model, trajectories, topomap.traversal, topomap.frame)
+        else:
+            distance = PoseDistance(topomap.pose, metres_per_frame=float(trajectories[0].metric_waypoint_spacing))
+        add_shortcuts(topomap, distance, cfg.graph.shortcut_threshold)
+        topomap.settings["distance"] = cfg.graph.distance
+    topomap.settings.update(checkpoint=cfg.checkpoint, dataset=str(root))
     save_topomap(topomap, out_dir)
     counts = topomap.kind_counts()
     summary = {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": len(trajectories),
                "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT],
-               "distance": cfg.graph.distance, "checkpoint": cfg.checkpoint}
+               "source": cfg.graph.source, "distance": None if from_lanes else cfg.graph.distance,
+               "checkpoint": cfg.checkpoint}
     if model is not None and held_out:
         summary["localization"] = _localization_figures(model, topomap, held_out, out_dir, cfg.graph)
     summary.update(seconds=time.time() - started, folder=str(out_dir))
     return summary
+
+
+def town_lane_map(town_config: Any, node_every: int) -> TopoMap:
+    """:func:`lane_map` of a town (its :class:`~vint_adapt.sim.towns.TownConfig`) with a node every ``node_every``
+    frames of travel at the town's cruise speed, each node the view of the evaluation's camera there."""
+    from vint_adapt.evaluation.goals import render_goal_frame
+    from vint_adapt.evaluation.runner import DATA_FPS
+    from vint_adapt.sim.env import TownEnv
+
+    if node_every < 1:
+        raise ValueError(f"graph.node_every must be >= 1, got {node_every}")
+    env = TownEnv(town_config, traffic=False, max_steps=None)
+    metres_per_frame = float(env.config.cruise_speed) / DATA_FPS
+    return lane_map(env.town, lambda position, heading: render_goal_frame(env, position, heading),
+                    node_every * metres_per_frame, metres_per_frame, {"node_every": int(node_every)})
 
 
 def _localization_figures(model: torch.nn.Module, topomap: TopoMap, drives: Sequence[Trajectory],
