@@ -378,3 +378,24 @@ def test_a_lane_map_drives_every_lane_once_and_plans_along_the_roads() -> None:
     assert list(dict.fromkeys(topomap.traversal[path].tolist())) == [lane_of[i] for i in route]
     with pytest.raises(ValueError, match="positive node spacing"):
         lane_map(town, render, spacing_m=0.0, metres_per_frame=2.0)
+
+
+def test_following_a_plan_localises_along_it_and_not_on_the_branch_beside_it() -> None:
+    from vint_adapt.navigation.localize import Localizer, plan
+    from vint_adapt.navigation.topomap import TopoMap
+
+    # a junction: 0 -> 1 -> 2 (its entry) -> 3 -> 4 straight on, or 2 -> 5 -> 6 to the left
+    images = np.zeros((7, 4, 5, 3), np.uint8)
+    edges = [(a, b, 3.0, TRAVERSAL) for a, b in [(0, 1), (1, 2), (2, 3), (3, 4), (2, 5), (5, 6)]]
+    topomap = TopoMap(images, np.zeros(7, int), np.arange(7), np.zeros((7, 3)), edges)
+    localizer = Localizer(_PositionReader(), topomap, radius=2)
+    assert set(localizer.candidates(2)) == {0, 1, 2, 3, 4, 5, 6}  # the map's window: both branches
+    path = plan(localizer.graph, 1, 6)
+    localizer.follow(path)
+    pixels = localizer.scored_by(_PositionReader())  # a copy scores with another model, on the same plan
+    for scorer in (localizer, pixels):
+        assert scorer.candidates(1).tolist() == [1, 2, 5] and scorer.candidates(5).tolist() == [5, 6]
+        assert set(scorer.candidates(3)) == {1, 2, 3, 4, 5}  # off the plan: the map's window again
+        assert len(scorer.candidates(None)) == 7  # lost: the whole map
+    localizer.follow(None)
+    assert set(pixels.candidates(1)) == {0, 1, 2, 3, 5}

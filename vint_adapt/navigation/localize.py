@@ -51,6 +51,8 @@ class Localizer:
         self.graph = topomap.graph()  # for planning
         self.hops = self.graph.to_undirected(as_view=True)  # candidates within hops either way
         self.node_images = normalize_frames(torch.from_numpy(topomap.images).permute(0, 3, 1, 2).contiguous())
+        # the plan being followed (graph.follow_plan): one list, shared by the copies scored_by makes
+        self._plan: list[int] = []
 
     def scored_by(self, model: torch.nn.Module) -> "Localizer":
         """The same map, planning graph, node images and radius, its nodes scored by another distance model
@@ -59,12 +61,21 @@ class Localizer:
         other.model = model.eval()
         return other
 
+    def follow(self, path: list[int] | None) -> None:
+        """Localise along ``path`` from now on (None or [] forgets it): see :meth:`candidates`."""
+        self._plan[:] = path or []
+
     def candidates(self, around: int | None) -> np.ndarray:
-        """The nodes within ``radius`` hops of ``around`` (every node when None)."""
+        """The nodes within ``radius`` hops of ``around`` (every node when None); while a plan is followed
+        (:meth:`follow`) and ``around`` lies on it, the ``radius`` nodes after ``around`` on the plan instead, so
+        the branches a junction's entry leads to (alike, and a few metres apart) cannot pull the car off it."""
         import networkx as nx
 
         if around is None:
             return np.arange(len(self.topomap))
+        if around in self._plan:
+            start = self._plan.index(around)
+            return np.array(self._plan[start:start + self.radius + 1])
         near = nx.single_source_shortest_path_length(self.hops, around, cutoff=self.radius)
         return np.array(sorted(near))
 

@@ -133,7 +133,7 @@ class NavigationPolicy(ImageGoalDriver):
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
                  close_threshold: float = 3.0, relocalize_above: float = 15.0, node_every: int = 8,
                  localize_every: int = 1, tracking: str = "window", belief: dict[str, Any] | None = None,
-                 **kwargs: Any) -> None:
+                 follow_plan: bool = False, **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
         if localize not in LOCALIZERS:
@@ -145,6 +145,7 @@ class NavigationPolicy(ImageGoalDriver):
         if self.localize_every < 1:
             raise ValueError(f"graph.localize_every must be >= 1, got {localize_every}")
         self.tracking, self.belief_options = str(tracking), dict(belief or {})  # graph.tracking, graph.belief_*
+        self.follow_plan = bool(follow_plan)  # graph.follow_plan: localise along the plan (Localizer.follow)
         self._use_map(topomap, radius)
         track = ", belief tracking" if localize != "oracle" and self.tracking == "belief" else ""
         self.name = "navigate (direct)" if mode == "direct" else f"navigate ({mode}, {localize} localisation{track})"
@@ -162,6 +163,7 @@ class NavigationPolicy(ImageGoalDriver):
         if self.mode == "route":  # the official single-path deployment: a chain recorded along this very route
             self._use_map(route_chain(env, self.node_every, self.metres_per_frame), self.localizer.radius)
         self.tracker.reset()
+        self.localizer.follow(None)  # a new episode follows no plan yet
         true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
         if self.mode == "route":
             self.goal_node = len(self.topomap) - 1  # the recorded path ends at the goal
@@ -215,6 +217,8 @@ class NavigationPolicy(ImageGoalDriver):
                 found = self._localize(context, position, yaw, None, 0)  # lost: search the whole map
             self.last_node, self.last_distance, self.since_localized = found[0], found[1], 0
             self.path = plan(self.localizer.graph, self.last_node, self.goal_node) or [self.last_node]
+            if self.follow_plan:
+                self.localizer.follow(self.path)
             trace.setdefault("first_plan", list(self.path))
             trace["localize_ms"].append(1000.0 * (time.perf_counter() - started))
         else:  # between localisations: the car has come one frame nearer the localised node per step
@@ -337,7 +341,8 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
                                radius=int(cfg.graph.radius), close_threshold=float(cfg.graph.close_threshold),
                                relocalize_above=float(cfg.graph.relocalize_above),
                                node_every=int(cfg.graph.node_every), localize_every=int(cfg.graph.localize_every),
-                               tracking=str(cfg.graph.tracking), belief=belief_settings(cfg.graph))
+                               tracking=str(cfg.graph.tracking), belief=belief_settings(cfg.graph),
+                               follow_plan=bool(cfg.graph.follow_plan))
     if policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")
