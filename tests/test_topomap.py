@@ -390,12 +390,15 @@ def test_following_a_plan_localises_along_it_and_not_on_the_branch_beside_it() -
     topomap = TopoMap(images, np.zeros(7, int), np.arange(7), np.zeros((7, 3)), edges)
     localizer = Localizer(_PositionReader(), topomap, radius=2)
     assert set(localizer.candidates(2)) == {0, 1, 2, 3, 4, 5, 6}  # the map's window: both branches
-    path = plan(localizer.graph, 1, 6)
-    localizer.follow(path)
+    localizer.follow(plan(localizer.graph, 0, 6))
     pixels = localizer.scored_by(_PositionReader())  # a copy scores with another model, on the same plan
-    for scorer in (localizer, pixels):
-        assert scorer.candidates(1).tolist() == [1, 2, 5] and scorer.candidates(5).tolist() == [5, 6]
+    for scorer in (localizer, pixels):  # radius 2 nodes either way along 0 1 2 5 6
+        assert scorer.candidates(1).tolist() == [0, 1, 2, 5] and scorer.candidates(5).tolist() == [1, 2, 5, 6]
         assert set(scorer.candidates(3)) == {1, 2, 3, 4, 5}  # off the plan: the map's window again
         assert len(scorer.candidates(None)) == 7  # lost: the whole map
+    localizer.follow(plan(localizer.graph, 2, 6))  # re-planned from the node reached: the nodes behind it stay
+    assert localizer._plan == [0, 1, 2, 5, 6] and pixels.candidates(2).tolist() == [0, 1, 2, 5, 6]
+    localizer.follow(plan(localizer.graph, 3, 4))  # a plan from off the old one: nothing behind
+    assert pixels.candidates(3).tolist() == [3, 4]
     localizer.follow(None)
     assert set(pixels.candidates(1)) == {0, 1, 2, 3, 5}

@@ -736,10 +736,10 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
 
     curves = success_curves(rows)
     goals = [g for g in GOAL_LABELS if g in curves] + sorted(g for g in curves if g not in GOAL_LABELS)
-    entries = max((len(by_family) for by_family in curves.values()), default=0)
-    fig = Figure(figsize=(4.2 * max(1, len(goals)), 3.6 + 0.2 * entries), layout="constrained")  # room for legends
-    axes = fig.subplots(1, max(1, len(goals)), squeeze=False)[0]
     families = sorted({f for by_family in curves.values() for f in by_family}, key=_family_sort_key)
+    columns = 2 if len(families) > 6 else 1  # one legend for every panel, below them: long recipe names
+    fig = Figure(figsize=(4.2 * max(1, len(goals)), 3.6 + 0.22 * -(-len(families) // columns)), layout="constrained")
+    axes = fig.subplots(1, max(1, len(goals)), squeeze=False)[0]
     # one style per family in every panel: 10 colours, then the same colours with other markers
     styles = {f: (f"C{i % 10}", "os^D"[i // 10 % 4]) for i, f in enumerate(families)}
     for ax, goal in zip(axes, goals or [None]):
@@ -760,7 +760,12 @@ def plot_success_vs_data(rows: Sequence[dict[str, Any]], path: str | Path) -> Pa
         ax.set_ylabel("success")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.2))  # below: never over the data
+    handles = {}  # a family's line, from the first panel that draws it (its style is the same in every panel)
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    if handles:  # sized to the figure, not to a panel: the panels keep their width
+        fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncols=columns, fontsize="small")
     return save_figure(fig, path, dpi=120)
 
 

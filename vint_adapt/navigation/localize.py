@@ -62,20 +62,26 @@ class Localizer:
         return other
 
     def follow(self, path: list[int] | None) -> None:
-        """Localise along ``path`` from now on (None or [] forgets it): see :meth:`candidates`."""
-        self._plan[:] = path or []
+        """Localise along ``path`` from now on (None or [] forgets it): see :meth:`candidates`. A path that starts
+        on the plan followed so far keeps the ``radius`` nodes before its start, so the window reaches back."""
+        path = list(path or [])
+        behind = self._plan[max(0, self._plan.index(path[0]) - self.radius):self._plan.index(path[0])] \
+            if path and path[0] in self._plan else []
+        self._plan[:] = behind + path
 
     def candidates(self, around: int | None) -> np.ndarray:
         """The nodes within ``radius`` hops of ``around`` (every node when None); while a plan is followed
-        (:meth:`follow`) and ``around`` lies on it, the ``radius`` nodes after ``around`` on the plan instead, so
-        the branches a junction's entry leads to (alike, and a few metres apart) cannot pull the car off it."""
+        (:meth:`follow`) and ``around`` lies on it, the nodes near ``around`` on the plan instead, so
+        the branches a junction's entry leads to (alike, and a few metres apart) cannot pull the car off it: the
+        ``radius`` nodes either side of ``around`` along the plan, as the official deployment's window along its
+        chain."""
         import networkx as nx
 
         if around is None:
             return np.arange(len(self.topomap))
         if around in self._plan:
-            start = self._plan.index(around)
-            return np.array(self._plan[start:start + self.radius + 1])
+            at = self._plan.index(around)
+            return np.array(self._plan[max(0, at - self.radius):at + self.radius + 1])
         near = nx.single_source_shortest_path_length(self.hops, around, cutoff=self.radius)
         return np.array(sorted(near))
 
