@@ -239,3 +239,20 @@ bash results/session29/val_backbone.sh
 # then the test rows of the quicker return: image_finetune and scratch (seeds 0-2)
 "$PY" -m vint_adapt -m +experiment=s29_test_image_tau
 "$PY" -m vint_adapt.results outputs/s29/test --out results/table_session29.csv
+# session 30 (issue 18): the 1-trajectory image rows with the shift and its quicker return, once in the test town
+"$PY" -m vint_adapt -m +experiment=s30_test_1traj_image_tau
+"$PY" -m vint_adapt.results outputs/s30/test --out results/table_session30.csv
+bash results/session26/shipped_study.sh
+# on val: the image and routing recipes at 1,600 steps, the controller's curve speed, the continued pretraining with
+# the quicker return (zero-shot)
+"$PY" -m vint_adapt -m +experiment=s30_val_image_steps
+"$PY" -m vint_adapt -m +experiment=s30_val_routing_steps
+bash results/session30/val_controller.sh
+"$PY" -m vint_adapt -m +experiment=s30_pretrain_shift_tau
+bash results/session30/val_backbone.sh
+"$PY" -m vint_adapt.results outputs/s30/val --out results/table_session30_val.csv
+# issue 19: the session-29 image model over the val town's >= 300 m routes (chain, maps of drives, direct), the
+# lane map with each localiser, with and without graph.follow_plan; then the test town once
+MODEL=outputs/s29/val/image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt NAME=s29tau bash results/session28/nav_val.sh
+bash results/session30/nav_lanes_val.sh
+bash results/session30/nav_test.sh

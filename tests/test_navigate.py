@@ -290,3 +290,25 @@ def test_explore_refuses_what_it_cannot_run(workspace: Path, tiny_backbone: Path
     unknown = run_cli(*common, "explore.proposer=dreams", f"hydra.run.dir={tmp_path / 'b'}", cwd=workspace,
                       check=False)
     assert unknown.returncode != 0 and "dreams" in unknown.stderr and "bank" in unknown.stderr
+
+
+def test_the_route_chain_picture_draws_the_episode_whose_chain_is_kept(tmp_path: Path) -> None:
+    from types import SimpleNamespace
+
+    from vint_adapt.navigation.navigate import NavigationPolicy
+    from vint_adapt.navigation.topomap import chain_map
+    from vint_adapt.sim.towns import get_town, resolve_town_config
+
+    def episode(nodes: int) -> dict:
+        return {"positions": [np.zeros(2), np.ones(2)], "first_plan": list(range(nodes)), "node": list(range(nodes))}
+
+    # route mode records a chain per episode and keeps the last: here the first route's was the longer one
+    last_chain = chain_map(np.zeros((3, 4, 5, 3), np.uint8), np.array([[0, 0, 0], [6, 0, 0], [12, 0, 0]]), 3,
+                           "val", {})
+    navigator = SimpleNamespace(mode="route", name="navigate (route, oracle localisation)", topomap=last_chain,
+                                episodes=[episode(9), episode(3)])
+    files = NavigationPolicy.pictures(navigator, get_town(resolve_town_config("val")), tmp_path)
+    assert Path(files["navigation_png"]).is_file()
+    navigator.mode, navigator.episodes = "graph", [episode(3), episode(9)]  # one map for all: the first is drawn
+    assert Path(NavigationPolicy.pictures(navigator, get_town(resolve_town_config("val")), tmp_path)
+                ["navigation_png"]).is_file()

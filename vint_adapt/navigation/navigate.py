@@ -276,13 +276,14 @@ class NavigationPolicy(ImageGoalDriver):
 
     def pictures(self, town: Any, out_dir: Any) -> dict[str, str]:
         """``navigation.png``: the map over the town with the first episode navigated on it (in ``route`` mode
-        the map of the last episode's route)."""
+        the last episode on its own route's chain: each episode records its own, and only the last is kept)."""
         if self.mode == "direct" or not self.episodes:
             return {}
         from vint_adapt.navigation.pictures import map_picture
 
-        path = map_picture(town, self.topomap, Path(out_dir) / "navigation.png", self.episodes[0],
-                           title=f"{self.name}: episode 0; black driven, orange localised, green first plan")
+        shown = len(self.episodes) - 1 if self.mode == "route" else 0  # the episode whose nodes self.topomap holds
+        path = map_picture(town, self.topomap, Path(out_dir) / "navigation.png", self.episodes[shown],
+                           title=f"{self.name}: episode {shown}; black driven, orange localised, green first plan")
         return {"navigation_png": str(path)}
 
 
