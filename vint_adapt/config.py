@@ -258,8 +258,8 @@ class GraphConfig:
     radius: int = 4  # [hops] candidates around the last localised node
     close_threshold: float = 3.0  # [frames] nearer than this, the next node of the path becomes the subgoal
     relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map
-    # localise among the next radius nodes of the plan (graph.radius hops of the map when off it, or false):
-    # the branches leaving a junction's entry look alike a few metres apart
+    # localise among the graph.radius nodes either way along the plan while on it (the map's graph.radius hops
+    # when off it, or when false): the branches leaving a junction's entry look alike a few metres apart
     follow_plan: bool = False
     # localise every n-th policy step; between, the distance to the localised node counts down a frame a step
     localize_every: int = 1
