@@ -9,3 +9,9 @@ export SDL_VIDEODRIVER=offscreen
 out=outputs/s30/val/zero_shot_shift_tau3k
 [[ -f $out/summary.json ]] || "$PY" -m vint_adapt task=evaluate checkpoint=outputs/s30/pretrain_shift_tau/model.pt \
   env=val eval.episodes=50 logger.wandb=false hydra.run.dir=$out
+# then, as it reached issue 18's zero-shot target on val, once in the held-out test town (its own table: the
+# backbone is not shipped, so it stays out of results/shipped)
+out=outputs/s30/test_zero_shot/zero_shot_shift_tau3k
+[[ -f $out/summary.json ]] || "$PY" -m vint_adapt task=evaluate checkpoint=outputs/s30/pretrain_shift_tau/model.pt \
+  env=test eval.episodes=50 logger.wandb=false hydra.run.dir=$out
+"$PY" -m vint_adapt.results outputs/s30/test_zero_shot --out results/table_session30_zero_shot.csv
