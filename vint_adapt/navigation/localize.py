@@ -65,9 +65,8 @@ class Localizer:
         """Localise along ``path`` from now on (None or [] forgets it): see :meth:`candidates`. A path that starts
         on the plan followed so far keeps the ``radius`` nodes before its start, so the window reaches back."""
         path = list(path or [])
-        behind = self._plan[max(0, self._plan.index(path[0]) - self.radius):self._plan.index(path[0])] \
-            if path and path[0] in self._plan else []
-        self._plan[:] = behind + path
+        start = self._plan.index(path[0]) if path and path[0] in self._plan else 0
+        self._plan[:] = self._plan[max(0, start - self.radius):start] + path
 
     def candidates(self, around: int | None) -> np.ndarray:
         """The nodes within ``radius`` hops of ``around`` (every node when None); while a plan is followed

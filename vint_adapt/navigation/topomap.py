@@ -102,6 +102,7 @@ def lane_map(town: Any, render: Callable[[np.ndarray, float], np.ndarray], spaci
     ``traversal`` is its lane's position in ``town.lane_indices``, its ``frame`` the frames of travel from the
     lane's start."""
     from vint_adapt.geometry import sim_to_world
+    from vint_adapt.sim.roadnet import sample_lane
 
     if spacing_m <= 0 or metres_per_frame <= 0:
         raise ValueError(f"lane_map needs a positive node spacing and metres per frame, got {spacing_m} and "
@@ -113,15 +114,13 @@ def lane_map(town: Any, render: Callable[[np.ndarray, float], np.ndarray], spaci
         count = max(1, int(round(lane.length / spacing_m)))
         arcs = lane.length * np.arange(1, count + 1) / count
         first[index], last[index], step[index] = len(images), len(images) + count - 1, lane.length / count
-        for k, s in enumerate(arcs):
-            position_sim, heading_sim = np.asarray(lane.position(float(s), 0.0)), float(lane.heading_at(float(s)))
-            if k:
-                edges.append((len(images) - 1, len(images), step[index] / metres_per_frame, TRAVERSAL))
-            images.append(render(position_sim, heading_sim))
-            world_xy, yaw = sim_to_world(position_sim, heading_sim)
-            traversal.append(lane_number)
-            frame.append(int(round(s / metres_per_frame)))
-            pose.append([*np.asarray(world_xy)[:2], float(yaw)])
+        edges += [(i, i + 1, step[index] / metres_per_frame, TRAVERSAL) for i in range(first[index], last[index])]
+        points_sim, headings_sim, _ = sample_lane(lane, arcs)
+        images += [render(p, float(h)) for p, h in zip(points_sim, headings_sim)]
+        world_xy, yaw = sim_to_world(points_sim, headings_sim)
+        pose += np.column_stack([world_xy, yaw]).tolist()
+        traversal += [lane_number] * count
+        frame += np.round(arcs / metres_per_frame).astype(int).tolist()
     for index in town.lane_indices:
         for following in town.successors[index]:
             edges.append((last[index], first[following], step[following] / metres_per_frame, TRAVERSAL))
@@ -284,13 +283,14 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
     started = time.time()
     town = resolve_town_config(OmegaConf.to_container(cfg.env, resolve=True))
     root = ensure_town_dataset(cfg.paths.cache_dir, town, cfg.data.pool_hours, cfg.data.collect_seed)
-    # the map is built from the collection's train split; its test split (other drives) measures localisation
-    trajectories, held_out = load_dataset(root, "train"), load_dataset(root, "test")
     from_lanes = cfg.graph.source == GraphSource.lanes
     model = _distance_model(cfg) if (cfg.graph.distance == "model" and not from_lanes) or cfg.checkpoint else None
     if from_lanes:  # one drive along every lane (no shortcuts: its edges already join every road)
         topomap = town_lane_map(town, int(cfg.graph.node_every))
-    else:
+        traversals = len(np.unique(topomap.traversal))
+    else:  # the map is built from the collection's train split; its test split measures localisation
+        trajectories = load_dataset(root, "train")
+        traversals = len(trajectories)
         context = int(model.context_size) if model is not None else int(cfg.backbone.context_size)
         topomap = map_nodes(trajectories, cfg.graph.node_every, context, town.name)
         if cfg.graph.distance == "model":
@@ -302,11 +302,12 @@ def topomap_from_config(cfg: Any, out_dir: str | Path) -> dict[str, Any]:
     topomap.settings.update(checkpoint=cfg.checkpoint, dataset=str(root))
     save_topomap(topomap, out_dir)
     counts = topomap.kind_counts()
-    summary = {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": len(trajectories),
+    summary = {"task": "topomap", "town": town.name, "nodes": len(topomap), "traversals": traversals,
                "traversal_edges": counts[TRAVERSAL], "shortcut_edges": counts[SHORTCUT],
                "source": cfg.graph.source, "distance": None if from_lanes else cfg.graph.distance,
                "checkpoint": cfg.checkpoint}
-    if model is not None and held_out:
+    held_out = load_dataset(root, "test") if model is not None else []  # drives no map was built from
+    if held_out:
         summary["localization"] = _localization_figures(model, topomap, held_out, out_dir, cfg.graph)
     summary.update(seconds=time.time() - started, folder=str(out_dir))
     return summary
