@@ -255,6 +255,9 @@ class GraphConfig:
     # navigating it (policy=navigate, task=navigate)
     mode: NavigationMode = NavigationMode.graph
     localize: GraphLocalizer = GraphLocalizer.model
+    # what finds the goal image's node once per episode (null: graph.localize's choice); on a lane map the head
+    # put it on the true node in 3 of 10 val episodes, the pixels in 9 of 10 (results/README.md, session 31)
+    goal_localize: Optional[GraphLocalizer] = None
     radius: int = 4  # [hops] candidates around the last localised node
     close_threshold: float = 3.0  # [frames] nearer than this, the next node of the path becomes the subgoal
     relocalize_above: float = 15.0  # [frames] the best candidate farther than this: search the whole map

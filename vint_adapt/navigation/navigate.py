@@ -13,7 +13,8 @@ Each control step of :class:`NavigationPolicy` (the paper's Algorithm 1 on a gra
    the path; its image is ViNT's goal. The last hop uses the goal image itself.
 
 The goal is an image: the frame the camera sees at the end of the episode's route. Its node is found once per
-episode with the distance head (from each node's image to the goal image; the pose with ``localize=oracle``).
+episode as ``graph.goal_localize`` says (default: as the car is localised): with the distance head (from each
+node's image to the goal image), by the pixels, or by the route end's pose (``oracle``).
 Modes: ``graph`` plans over every edge of a prior map of the town, shortcuts included; ``route`` is the
 official single-path deployment (a chain of images recorded along this very route, :func:`route_chain`);
 ``direct`` gives the far goal image straight to ViNT (no map: the baseline the map must beat). Poses are read
@@ -133,13 +134,15 @@ class NavigationPolicy(ImageGoalDriver):
                  topomap: TopoMap, mode: str = "graph", localize: str = "model", radius: int = 4,
                  close_threshold: float = 3.0, relocalize_above: float = 15.0, node_every: int = 8,
                  localize_every: int = 1, tracking: str = "window", belief: dict[str, Any] | None = None,
-                 follow_plan: bool = False, **kwargs: Any) -> None:
+                 follow_plan: bool = False, goal_localize: str | None = None, **kwargs: Any) -> None:
         if mode not in NAVIGATION_MODES:
             raise ValueError(f"navigation mode must be one of {NAVIGATION_MODES}, got '{mode}'")
-        if localize not in LOCALIZERS:
-            raise ValueError(f"graph.localize must be one of {LOCALIZERS}, got '{localize}'")
+        goal_localize = localize if goal_localize is None else goal_localize
+        for key, value in (("localize", localize), ("goal_localize", goal_localize)):
+            if value not in LOCALIZERS:
+                raise ValueError(f"graph.{key} must be one of {LOCALIZERS}, got '{value}'")
         super().__init__(model, spec, normalizer, cruise_speed, **kwargs)
-        self.mode, self.localize_with = mode, localize
+        self.mode, self.localize_with, self.goal_localize_with = mode, localize, str(goal_localize)
         self.close_threshold, self.relocalize_above = float(close_threshold), float(relocalize_above)
         self.node_every, self.localize_every = int(node_every), int(localize_every)
         if self.localize_every < 1:
@@ -168,7 +171,7 @@ class NavigationPolicy(ImageGoalDriver):
         if self.mode == "route":
             self.goal_node = len(self.topomap) - 1  # the recorded path ends at the goal
         else:
-            self.goal_node = true_goal if self.localize_with == "oracle" else self._goal_node_from_image()
+            self.goal_node = true_goal if self.goal_localize_with == "oracle" else self._goal_node_from_image()
         self.last_node: int | None = None
         self.last_distance, self.since_localized, self.path = 0.0, 0, [self.goal_node]
         self.episodes.append({"goal_node": self.goal_node, "true_goal_node": true_goal,
@@ -186,17 +189,19 @@ class NavigationPolicy(ImageGoalDriver):
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
         # what picks the node (and the goal's node): the head, or with localize=pixels the frame's pixels
-        self.node_scorer = (self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
-                            if self.localize_with == GraphLocalizer.pixels else self.localizer)
+        pixels = self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
+        self.node_scorer = pixels if self.localize_with == GraphLocalizer.pixels else self.localizer
+        self.goal_scorer = pixels if self.goal_localize_with == GraphLocalizer.pixels else self.localizer
         self.tracker = tracking_localizer(self.node_scorer, self.tracking, self.node_every, **self.belief_options)
         if self.localize_with == GraphLocalizer.pixels:  # the head says how far the picked node is
             self.tracker = PixelLocalizer(self.tracker, self.localizer)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
 
     def _goal_node_from_image(self) -> int:
-        """The node the distance head (the pixels, with ``localize=pixels``) finds nearest before the goal image."""
+        """The node the distance head (the pixels, with ``goal_localize=pixels``) finds nearest before the goal
+        image."""
         goal = torch.from_numpy(np.ascontiguousarray(self.goal_image)).permute(2, 0, 1)[None]
-        return int(np.argmin(self.node_scorer.distances_from_nodes(goal)))
+        return int(np.argmin(self.goal_scorer.distances_from_nodes(goal)))
 
     # -- per step ------------------------------------------------------------------------------------------
     def plan(self, env: Any, obs: np.ndarray) -> np.ndarray:
@@ -254,7 +259,8 @@ class NavigationPolicy(ImageGoalDriver):
         is the node truly nearest to the goal, and its distance from the goal), the localisation time, and the
         SPL (arrived x route length / max(route length, distance driven))."""
         arrived = [r.arrived for r in results]
-        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with, "tracking": self.tracking,
+        out: dict[str, Any] = {"mode": self.mode, "localize": self.localize_with,
+                               "goal_localize": self.goal_localize_with, "tracking": self.tracking,
                                "nodes": len(self.topomap),
                                "localize_every": self.localize_every}
         if arrived:
@@ -343,7 +349,8 @@ def navigation_policy(cfg: Any, town: Any, settings: Any, waypoint_spacing: int 
                                relocalize_above=float(cfg.graph.relocalize_above),
                                node_every=int(cfg.graph.node_every), localize_every=int(cfg.graph.localize_every),
                                tracking=str(cfg.graph.tracking), belief=belief_settings(cfg.graph),
-                               follow_plan=bool(cfg.graph.follow_plan))
+                               follow_plan=bool(cfg.graph.follow_plan),
+                               goal_localize=OmegaConf.select(cfg, "graph.goal_localize"))
     if policy.goal != "image":
         raise ValueError(f"checkpoint={checkpoint} takes '{policy.goal}' goals; navigating a map of image "
                          "nodes needs a model with image goals")
