@@ -15,7 +15,7 @@ import json, pathlib, sys
 import pandas as pd
 rows = []
 for pattern in sys.argv[2:]:
-    for job in sorted(pathlib.Path().glob(pattern)):
+    for job in sorted(p for p in pathlib.Path().glob(pattern) if p.is_dir()):  # not the runs' lock files
         e = json.loads((job / "summary.json").read_text())["evaluation"]
         f = e.get("policy_figures") or {}
         rows.append(dict(job_dir=str(job), town=e["town"], variant=job.name.removeprefix("s29tau_"),
