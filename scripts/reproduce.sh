@@ -9,7 +9,9 @@
 # (results/table.csv names the folders those sessions wrote, some laid out otherwise).
 # Sessions 14-19 adapted the then-shipped backbone vint_adapt/weights/vint_source40.pt (session 14's task=pretrain;
 # restore it with `git show 95c4123:vint_adapt/weights/vint_source40.pt`); since session 20 the default is
-# vint_source80 (the s19_pretrain_bright model), so their blocks re-run on it unless given backbone.checkpoint=.
+# vint_source80 (the s19_pretrain_bright model), and since session 31 vint_source120 (vint_source80 + the two
+# shifted pretraining stages of sessions 29-30), so earlier blocks re-run on today's default unless given
+# backbone.checkpoint= (restore vint_source80 with `git show e824cf2:vint_adapt/weights/vint_source80.pt`).
 #   2-5. pretrain a ViNT (0.2 h per source town, 6 epochs); adapt it on target data (0.01 / 0.02 / 0.06 h
 #        requested, whole 60 s trajectories of a 0.1 h pool), scratch on the same data, 800 AdamW steps of batch
 #        16 each (4,000 for the equal-compute rows); 50-episode evaluations in the test town.
@@ -230,7 +232,9 @@ bash results/session28/nav_val.sh
 # the controller's look-ahead on val (session 28's shifted image model, evaluation only)
 bash results/session29/val_lookahead.sh
 # the continued pretraining with the shift (3 families, 3,000 steps) and its val rows against the shipped backbone
-"$PY" -m vint_adapt -m +experiment=s29_pretrain_shift
+# (then vint_source80, restored from git history: today's default is what this lineage made)
+mkdir -p outputs/s29 && git show e824cf2:vint_adapt/weights/vint_source80.pt > outputs/s29/vint_source80.pt
+"$PY" -m vint_adapt -m +experiment=s29_pretrain_shift backbone.checkpoint=outputs/s29/vint_source80.pt
 bash results/session29/val_backbone.sh
 # routing (command_adapt + shift) with the quicker return, seed 0
 "$PY" -m vint_adapt -m +experiment=s28_val_routing_shift data.lateral_shift=0.5 data.lateral_shift_recovery_s=0.3 \
@@ -256,3 +260,25 @@ bash results/session30/val_backbone.sh
 MODEL=outputs/s29/val/image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt NAME=s29tau bash results/session28/nav_val.sh
 bash results/session30/nav_lanes_val.sh
 bash results/session30/nav_test.sh
+bash results/session30/nav_table.sh
+
+# session 31 (issue 18): session 30's zero-shot candidate adapted on val (images seeds 0-1, routing, GPS; zero-shot
+# at the 0.75 s goal lead), exported as the shipped backbone vint_source120, and its test rows (images, routing,
+# GPS; 4 target trajectories, seeds 0-2; scratch's are sessions 16, 28 and 29's, which no backbone changes)
+bash results/session31/val_backbone.sh
+bash results/session31/ship.sh
+"$PY" -m vint_adapt -m +experiment=s31_test_source120_image
+"$PY" -m vint_adapt -m +experiment=s31_test_source120_routing
+"$PY" -m vint_adapt -m +experiment=s31_test_source120_gps
+# the shipped fp16 file zero-shot on the episodes of session 30's test row of the fp32 model it was exported from
+"$PY" -m vint_adapt task=evaluate checkpoint=vint_adapt/weights/vint_source120.pt env=test eval.episodes=50 \
+  logger.wandb=false hydra.run.dir=outputs/s31/test/zero_shot_vint_source120
+"$PY" -m vint_adapt.results outputs/s31/test --out results/table_session31.csv
+bash results/session26/shipped_study.sh
+# issue 19: belief tracking and the goal found by its pixels on the val lane map; the vint_source120 image model on
+# val (chain, lane map); then its test-row model in the test town once
+bash results/session31/nav_val.sh
+bash results/session31/nav_val_source120.sh
+MODEL=outputs/s31/test/source120_image_finetune_image_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt NAME=source120 \
+  OUT=outputs/s31/nav_test bash results/session30/nav_test.sh
+bash results/session30/nav_table.sh results/table_session31_nav.csv "outputs/s31/nav_val/*" "outputs/s31/nav_test/*"

@@ -140,6 +140,8 @@ def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs
         if job["task"]["kind"] == "train" and str(job["backbone"].get("encoder_init")).startswith("file:"):
             paths.append(job["backbone"]["encoder_init"].removeprefix("file:"))
         for path in map(Path, paths):
+            if path.parent == Path("vint_adapt/weights") and (REPO / path).is_file():
+                continue  # the shipped backbone, committed with the code
             source = str(path.parent if path.name in ("model.pt", "encoder.pt") else path)
             assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
             writer = study[source][0]
