@@ -68,8 +68,8 @@ def test_localisation_is_scored_in_metres_so_spurious_shortcuts_do_not_count(val
     episode = {"goal_node": 0, "true_goal_node": 0, "goal_node_error_m": 0.0, "route_length": 100.0,
                "positions": [np.zeros(2), np.ones(2)], "node": [a for a, _ in steps], "true_node": [b for _, b in steps],
                "node_error_m": errors, "node_spacing_m": spacing, "localize_ms": [1.0]}
-    navigator = SimpleNamespace(mode="graph", localize_with="model", tracking="window", topomap=topomap,
-                                localize_every=1, episodes=[episode])
+    navigator = SimpleNamespace(mode="graph", localize_with="model", goal_localize_with="model", tracking="window",
+                                topomap=topomap, localize_every=1, episodes=[episode])
     figures = NavigationPolicy.figures(navigator, [SimpleNamespace(arrived=0)])
     assert figures["localized_within_2_nodes"] == pytest.approx(3 / 8)  # the far ones do not count
     assert figures["localization_error_m"] == pytest.approx(float(np.median(errors)))
