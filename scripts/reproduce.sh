@@ -274,6 +274,10 @@ bash results/session31/ship.sh
 "$PY" -m vint_adapt task=evaluate checkpoint=vint_adapt/weights/vint_source120.pt env=test eval.episodes=50 \
   logger.wandb=false hydra.run.dir=outputs/s31/test/zero_shot_vint_source120
 "$PY" -m vint_adapt.results outputs/s31/test --out results/table_session31.csv
+# routing at 1,600 steps on vint_source120 (val, seed 0), against the 800-step val row above
+"$PY" -m vint_adapt -m +experiment=s30_val_routing_steps backbone.checkpoint=vint_adapt/weights/vint_source120.pt \
+  hydra.sweep.dir=outputs/s31/val hydra.sweep.subdir=source120_command_adapt_shift0.5_steps1600_h0.06_s0
+"$PY" -m vint_adapt.results outputs/s31/val --out results/table_session31_val.csv
 bash results/session26/shipped_study.sh
 # issue 19: belief tracking and the goal found by its pixels on the val lane map; the vint_source120 image model on
 # val (chain, lane map); then its test-row model in the test town once
