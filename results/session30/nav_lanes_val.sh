@@ -8,6 +8,7 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../navigate_variants.sh"
 M=${MODEL:-outputs/s29/val/image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt}
 N=${NAME:-s29tau}
 OUT=outputs/s30/nav_val
@@ -18,9 +19,5 @@ MAP=outputs/s30/maps/val_lanes_every3
 # let the branches beside a junction's entry, a few metres apart, pull the car off its plan)
 variants=("lanes_oracle graph.localize=oracle" "lanes_pixels graph.localize=pixels" "lanes_model graph.localize=model")
 for v in "${variants[@]}"; do variants+=("${v%% *}_follow ${v#* } graph.follow_plan=true"); done
-for variant in "${variants[@]}"; do
-  set -- $variant; name=$1; shift
-  [[ -f $OUT/${N}_$name/summary.json ]] && continue
-  "$PY" -m vint_adapt task=navigate topomap=$MAP graph.node_every=3 "$@" env=val checkpoint=$M eval.episodes=10 \
-    eval.reroute=true logger.wandb=false hydra.run.dir=$OUT/${N}_$name
-done
+navigate_variants "$OUT" "$N" task=navigate topomap=$MAP graph.node_every=3 env=val checkpoint=$M eval.episodes=10 \
+  eval.reroute=true logger.wandb=false -- "${variants[@]}"

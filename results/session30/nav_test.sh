@@ -10,17 +10,15 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../navigate_variants.sh"
 M=${MODEL:-outputs/s29/test/image_finetune_image_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt}
 N=${NAME:-s29tau}
 OUT=${OUT:-outputs/s30/nav_test}
 MAP=outputs/s30/maps/test_lanes_every3
 [[ -f $MAP/graph.json ]] || "$PY" -m vint_adapt task=topomap env=test graph.source=lanes graph.node_every=3 \
   checkpoint=$M logger.wandb=false hydra.run.dir=$MAP
-for variant in "lanes_model topomap=$MAP graph.localize=model" \
-               "lanes_oracle_follow topomap=$MAP graph.localize=oracle graph.follow_plan=true" \
-               "route graph.mode=route graph.localize=oracle" "direct graph.mode=direct"; do
-  set -- $variant; name=$1; shift
-  [[ -f $OUT/${N}_$name/summary.json ]] && continue
-  "$PY" -m vint_adapt task=navigate graph.node_every=3 "$@" env=test checkpoint=$M eval.episodes=20 \
-    eval.reroute=true logger.wandb=false hydra.run.dir=$OUT/${N}_$name
-done
+navigate_variants "$OUT" "$N" task=navigate graph.node_every=3 env=test checkpoint=$M eval.episodes=20 \
+  eval.reroute=true logger.wandb=false -- \
+  "lanes_model topomap=$MAP graph.localize=model" \
+  "lanes_oracle_follow topomap=$MAP graph.localize=oracle graph.follow_plan=true" \
+  "route graph.mode=route graph.localize=oracle" "direct graph.mode=direct"

@@ -8,6 +8,7 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../navigate_variants.sh"
 M=${MODEL:-outputs/s29/val/image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt}
 N=${NAME:-s29tau}
 OUT=outputs/s31/nav_val
@@ -17,9 +18,5 @@ variants=("lanes_model_belief graph.localize=model graph.tracking=belief"
           "lanes_model_goalpix graph.localize=model graph.goal_localize=pixels"
           "lanes_model_belief_goalpix graph.localize=model graph.tracking=belief graph.goal_localize=pixels"
           "lanes_model_follow_goalpix graph.localize=model graph.follow_plan=true graph.goal_localize=pixels")
-for variant in "${variants[@]}"; do
-  set -- $variant; name=$1; shift
-  [[ -f $OUT/${N}_$name/summary.json ]] && continue
-  "$PY" -m vint_adapt task=navigate topomap=$MAP graph.node_every=3 "$@" env=val checkpoint=$M eval.episodes=10 \
-    eval.reroute=true logger.wandb=false hydra.run.dir=$OUT/${N}_$name
-done
+navigate_variants "$OUT" "$N" task=navigate topomap=$MAP graph.node_every=3 env=val checkpoint=$M eval.episodes=10 \
+  eval.reroute=true logger.wandb=false -- "${variants[@]}"

@@ -8,15 +8,12 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../navigate_variants.sh"
 M=outputs/s31/val/tau3k_image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0/model.pt
 OUT=outputs/s31/nav_val
 MAP=outputs/s30/maps/val_lanes_every3
 variants=("route graph.mode=route graph.localize=oracle"
           "lanes_oracle_follow topomap=$MAP graph.localize=oracle graph.follow_plan=true"
           "lanes_model_belief_goalpix topomap=$MAP graph.localize=model graph.tracking=belief graph.goal_localize=pixels")
-for variant in "${variants[@]}"; do
-  set -- $variant; name=$1; shift
-  [[ -f $OUT/source120_$name/summary.json ]] && continue
-  "$PY" -m vint_adapt task=navigate graph.node_every=3 "$@" env=val checkpoint=$M eval.episodes=10 \
-    eval.reroute=true logger.wandb=false hydra.run.dir=$OUT/source120_$name
-done
+navigate_variants "$OUT" source120 task=navigate graph.node_every=3 env=val checkpoint=$M eval.episodes=10 \
+  eval.reroute=true logger.wandb=false -- "${variants[@]}"

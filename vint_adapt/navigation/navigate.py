@@ -188,8 +188,9 @@ class NavigationPolicy(ImageGoalDriver):
 
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
-        # what picks the node (and the goal's node): the head, or with localize=pixels the frame's pixels
-        pixels = self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
+        # what picks the car's node (graph.localize) and the goal's (graph.goal_localize): the head, or the pixels
+        pixels = (self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
+                  if GraphLocalizer.pixels in (self.localize_with, self.goal_localize_with) else None)
         self.node_scorer = pixels if self.localize_with == GraphLocalizer.pixels else self.localizer
         self.goal_scorer = pixels if self.goal_localize_with == GraphLocalizer.pixels else self.localizer
         self.tracker = tracking_localizer(self.node_scorer, self.tracking, self.node_every, **self.belief_options)
