@@ -102,10 +102,10 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert learned["policy_figures"]["localization_error_m"] >= 0.0
     assert learned["policy_figures"]["localize_ms"] > 0
 
-    # the belief filter in the loop: the same episodes, every step localised, the figures of the window rule's;
-    # the goal's node found by the route end's pose while the head localises the car
+    # the belief filter in the loop, its motion along the plan: the same episodes, every step localised, the
+    # figures of the window rule's; the goal's node found by the route end's pose while the head localises the car
     tracked = _navigate(workspace, tmp_path / "tracked", model, f"topomap={val_map}", "graph.tracking=belief",
-                        "graph.belief_candidates=6", "graph.goal_localize=oracle")
+                        "graph.belief_candidates=6", "graph.goal_localize=oracle", "graph.follow_plan=true")
     assert tracked["policy"] == "navigate (graph, model localisation, belief tracking)"
     assert learned["policy_figures"]["goal_localize"] == "model"
     assert tracked["policy_figures"]["goal_localize"] == "oracle"

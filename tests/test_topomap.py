@@ -302,6 +302,36 @@ def test_belief_motion_keeps_its_mass_and_moves_forwards() -> None:
         BeliefLocalizer(Localizer(_PositionReader(), topomap), node_every=4, temperature=0.0)
 
 
+def test_a_followed_plan_moves_the_belief_onto_its_branch_at_a_junction() -> None:
+    """Through a junction (node 2: straight on to 3, left to 5) the map's motion splits the moving belief evenly;
+    following a plan that turns left sends ``plan_share`` of it left; a new episode forgets the plan."""
+    from vint_adapt.navigation.belief import BeliefLocalizer
+    from vint_adapt.navigation.localize import Localizer, plan
+    from vint_adapt.navigation.topomap import TopoMap
+
+    edges = [(a, b, 3.0, TRAVERSAL) for a, b in [(0, 1), (1, 2), (2, 3), (3, 4), (2, 5), (5, 6)]]
+    topomap = TopoMap(np.zeros((7, 4, 5, 3), np.uint8), np.zeros(7, int), np.arange(7), np.zeros((7, 3)), edges)
+    localizer = Localizer(_PositionReader(), topomap, radius=2)
+    tracker = BeliefLocalizer(localizer, node_every=4, floor=0.0, plan_share=0.8)
+
+    def moved_from_junction() -> np.ndarray:
+        tracker.belief = np.eye(7)[2]
+        tracker.predict(frames=1)
+        return tracker.belief
+
+    assert moved_from_junction()[[2, 3, 5]] == pytest.approx([0.75, 0.125, 0.125])
+    tracker.follow(plan(localizer.graph, 0, 6))
+    assert localizer._plan == [0, 1, 2, 5, 6]  # the window rule follows it too
+    left = moved_from_junction()
+    assert left.sum() == pytest.approx(1.0) and left[[2, 3, 5]] == pytest.approx([0.75, 0.25 * 0.1, 0.25 * 0.9])
+    tracker.follow(plan(localizer.graph, 0, 4))  # re-planned straight on
+    assert moved_from_junction()[[3, 5]] == pytest.approx([0.25 * 0.9, 0.25 * 0.1])
+    tracker.reset()
+    assert moved_from_junction()[[3, 5]] == pytest.approx([0.125, 0.125])
+    with pytest.raises(ValueError, match="plan_share in"):
+        BeliefLocalizer(localizer, node_every=4, plan_share=1.5)
+
+
 def test_belief_scoring_the_same_moment_again_replaces_its_update() -> None:
     """A lost caller widens the search at the same step (``frames=0``): the belief is what one update over
     every node from the same prior gives, not the same view counted twice."""

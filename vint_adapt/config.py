@@ -272,6 +272,9 @@ class GraphConfig:
     belief_candidates: int = 16
     belief_temperature: float = 2.0
     belief_jump: float = 0.1
+    # with graph.follow_plan: the share of the belief moving on from a plan node with several ways on that takes
+    # the plan's next node (the car drives the plan; the map's even split between alike branches otherwise)
+    belief_plan_share: float = 0.9
 
 
 @dataclass
@@ -396,7 +399,7 @@ BOUNDS: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("graph.radius", _non_negative, ">= 0"), ("graph.close_threshold", _non_negative, ">= 0"),
     ("graph.relocalize_above", _non_negative, ">= 0"), ("graph.localize_every", _positive, ">= 1"),
     ("graph.belief_candidates", _positive, ">= 1"), ("graph.belief_temperature", _positive, "> 0"),
-    ("graph.belief_jump", _unit_interval, "in [0, 1]"),
+    ("graph.belief_jump", _unit_interval, "in [0, 1]"), ("graph.belief_plan_share", _unit_interval, "in [0, 1]"),
     ("simclr.temperature", _positive, "> 0"), ("simclr.projection_dim", _positive, ">= 1"),
     ("simclr.crop_scale", lambda v: 0 < v <= 1, "in (0, 1]"), ("simclr.flip", _unit_interval, "in [0, 1]"),
     ("simclr.colour_jitter", _unit_interval, "in [0, 1]"),

@@ -10,6 +10,9 @@ The filter keeps a belief over every node instead and moves it the way a car mov
   ``1 / node_every`` (nodes are ``node_every`` frames apart) or stays; a share ``jump`` of that moving mass
   follows the node's shortcut edges instead (where traversals meet: a car leaves the traversal it was matched
   to at a junction); ``floor`` of the whole belief is spread over every node, so a wrong belief can recover;
+  while a plan is followed (:meth:`BeliefLocalizer.follow`, ``graph.follow_plan``) the car drives it, so at a
+  plan node with several ways on a share ``plan_share`` of the moving mass takes the plan's next node (a lane
+  map's junction otherwise splits it evenly between branches that look alike for their first metres);
 - **update**: the ``candidates`` most believed nodes (every node at the first step, or when the caller is lost)
   are scored by the distance head in one batch; a scored node's likelihood is ``exp(-d / temperature)`` for its
   predicted distance ``d`` in frames, and every node not scored gets the likelihood of the worst scored one.
@@ -32,22 +35,31 @@ class BeliefLocalizer:
     same ``localize(context, around, frames)`` call as the window rule, with state kept between calls."""
 
     def __init__(self, localizer: Localizer, node_every: int, candidates: int = 16, temperature: float = 2.0,
-                 jump: float = 0.1, floor: float = 1e-3) -> None:
-        if node_every < 1 or candidates < 1 or temperature <= 0 or not 0 <= jump <= 1 or not 0 <= floor < 1:
+                 jump: float = 0.1, floor: float = 1e-3, plan_share: float = 0.9) -> None:
+        if (node_every < 1 or candidates < 1 or temperature <= 0 or not 0 <= jump <= 1 or not 0 <= floor < 1
+                or not 0 <= plan_share <= 1):
             raise ValueError("belief tracking needs node_every >= 1, candidates >= 1, temperature > 0, jump in "
-                             f"[0, 1] and floor in [0, 1); got {node_every}, {candidates}, {temperature}, {jump}, "
-                             f"{floor}")
+                             f"[0, 1], floor in [0, 1) and plan_share in [0, 1]; got {node_every}, {candidates}, "
+                             f"{temperature}, {jump}, {floor}, {plan_share}")
         self.base, self.model = localizer, localizer.model
         self.topomap: TopoMap = localizer.topomap
         self.graph = localizer.graph  # for planning, as the window rule's
         self.candidates_per_step, self.temperature, self.floor = int(candidates), float(temperature), float(floor)
-        self.moves = _transition(self.topomap, 1.0 / float(node_every), float(jump))
+        self.map_moves = _transition(self.topomap, 1.0 / float(node_every), float(jump))
+        self.moves, self.plan_share = self.map_moves, float(plan_share)  # the motion along a followed plan
         self.belief: np.ndarray | None = None
         self.prior: np.ndarray | None = None  # the belief the last update started from
 
     def reset(self) -> None:
-        """Forget the belief (a new episode: the next call scores every node)."""
+        """Forget the belief and the plan (a new episode: the next call scores every node)."""
         self.belief = self.prior = None
+        self.moves = self.map_moves
+
+    def follow(self, path: list[int] | None) -> None:
+        """The car drives ``path`` from now on (None or [] forgets it): the window rule's plan
+        (:meth:`Localizer.follow`) and the filter's motion along it (module docstring)."""
+        self.base.follow(path)
+        self.moves = _along_plan(self.map_moves, list(path or []), self.plan_share)
 
     def predict(self, frames: int = 1) -> None:
         """Move the belief as ``frames`` frames of driving would (no-op before the first localisation)."""
@@ -112,8 +124,26 @@ def _transition(topomap: TopoMap, move: float, jump: float) -> tuple[np.ndarray,
     return np.asarray(sources), np.asarray(targets), np.asarray(shares, dtype=float)
 
 
+def _along_plan(moves: tuple[np.ndarray, np.ndarray, np.ndarray], path: list[int], share: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``moves`` (:func:`_transition`) with the moving mass of each node of ``path`` that has several ways on
+    mixed as ``share`` to the path's next node and ``1 - share`` as the map's shares; the map's own otherwise."""
+    sources, targets, shares = moves
+    shares = shares.copy()
+    for here, ahead in zip(path, path[1:]):
+        moving = (sources == here) & (targets != here)
+        onto = moving & (targets == ahead)
+        if moving.sum() < 2 or not onto.any():  # one way on, or the plan takes no edge of the map here
+            continue
+        mass = shares[moving].sum()
+        shares[moving] *= 1.0 - share
+        shares[onto] += share * mass
+    return sources, targets, shares
+
+
 def tracking_localizer(localizer: Localizer, tracking: str, node_every: int, candidates: int = 16,
-                       temperature: float = 2.0, jump: float = 0.1) -> Localizer | BeliefLocalizer:
+                       temperature: float = 2.0, jump: float = 0.1, plan_share: float = 0.9
+                       ) -> Localizer | BeliefLocalizer:
     """``graph.tracking``: the window rule's ``localizer`` itself (``window``) or it inside a
     :class:`BeliefLocalizer` (``belief``). ``node_every``: the map's frames between nodes (its own setting when
     it records one)."""
@@ -124,10 +154,10 @@ def tracking_localizer(localizer: Localizer, tracking: str, node_every: int, can
     if tracking == LocalizationTracking.window:
         return localizer
     node_every = int(localizer.topomap.settings.get("node_every", node_every))
-    return BeliefLocalizer(localizer, node_every, candidates, temperature, jump)
+    return BeliefLocalizer(localizer, node_every, candidates, temperature, jump, plan_share=plan_share)
 
 
 def belief_settings(graph: Any) -> dict[str, Any]:
     """The belief filter's keyword arguments from the ``graph`` config group (``graph.belief_*``)."""
     return {"candidates": int(graph.belief_candidates), "temperature": float(graph.belief_temperature),
-            "jump": float(graph.belief_jump)}
+            "jump": float(graph.belief_jump), "plan_share": float(graph.belief_plan_share)}

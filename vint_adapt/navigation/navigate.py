@@ -80,6 +80,10 @@ class PixelLocalizer:
         """A new episode: the picker's tracking forgets its state."""
         self.picker.reset()
 
+    def follow(self, path: list[int] | None) -> None:
+        """The picker's tracking follows ``path`` (:meth:`Localizer.follow`)."""
+        self.picker.follow(path)
+
     def localize(self, context: Any, around: int | None, frames: int = 1) -> Localization:
         """The picked node with the head's distance and actions towards it, from the context ``observe`` returned
         (a stepper's (tokens, current frame) or the stacked frames, whose last three channels are the current)."""
@@ -166,7 +170,7 @@ class NavigationPolicy(ImageGoalDriver):
         if self.mode == "route":  # the official single-path deployment: a chain recorded along this very route
             self._use_map(route_chain(env, self.node_every, self.metres_per_frame), self.localizer.radius)
         self.tracker.reset()
-        self.localizer.follow(None)  # a new episode follows no plan yet
+        self.tracker.follow(None)  # a new episode follows no plan yet
         true_goal = nearest_node(self.topomap, end_world, float(end_yaw))
         if self.mode == "route":
             self.goal_node = len(self.topomap) - 1  # the recorded path ends at the goal
@@ -223,8 +227,8 @@ class NavigationPolicy(ImageGoalDriver):
                 found = self._localize(context, position, yaw, None, 0)  # lost: search the whole map
             self.last_node, self.last_distance, self.since_localized = found[0], found[1], 0
             self.path = plan(self.localizer.graph, self.last_node, self.goal_node) or [self.last_node]
-            if self.follow_plan:
-                self.localizer.follow(self.path)
+            if self.follow_plan:  # the window along the plan; the belief filter's motion too
+                self.tracker.follow(self.path)
             trace.setdefault("first_plan", list(self.path))
             trace["localize_ms"].append(1000.0 * (time.perf_counter() - started))
         else:  # between localisations: the car has come one frame nearer the localised node per step
