@@ -288,12 +288,13 @@ MODEL=outputs/s31/test/source120_image_finetune_image_act1-4_shift0.5_tau0.3_h0.
 bash results/session30/nav_table.sh results/table_session31_nav.csv "outputs/s31/nav_val/*" "outputs/s31/nav_test/*"
 
 # session 32 (issue 18): a third shifted stage on the same 120 towns, and the second stage on 240 towns instead,
-# zero-shot on val (with the mean of the second and third stages' weights); routing with the 0.3 s return on val
+# zero-shot on val (with the mean of the second and third stages' weights), the 240-town one then on test once; routing with the 0.3 s return on val
 # (seeds 0-1, and the default's seed 1); routing with 1 target trajectory and the shift on test (vint_source120 and
 # scratch, seeds 0-2)
 "$PY" -m vint_adapt -m +experiment=s32_pretrain_shift3
 "$PY" -m vint_adapt -m +experiment=s32_pretrain_shift_towns240
 bash results/session32/val_backbone.sh
+bash results/session32/val_adapted.sh  # the 240-town candidate adapted on val (images, GPS, routing; seed 0)
 "$PY" -m vint_adapt -m +experiment=s32_val_routing_tau
 "$PY" -m vint_adapt -m +experiment=s32_val_routing_tau seed=1 data.lateral_shift_recovery_s=0.5,0.3
 "$PY" -m vint_adapt.results outputs/s32/val --out results/table_session32_val.csv
