@@ -10,22 +10,16 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../adapted_val_rows.sh"
 NEW=outputs/s30/pretrain_shift_tau/model.pt
 stream=${1:-all}
-image_row() {  # seed
-  "$PY" -m vint_adapt -m +experiment=s29_val_image_recovery seed=$1 backbone.checkpoint=$NEW \
-    hydra.sweep.dir=outputs/s31/val hydra.sweep.subdir=tau3k_image_finetune_act1-4_shift0.5_tau0.3_h0.06_s$1 \
-    task.skip_done=true
-}
 if [[ $stream != b ]]; then
-  image_row 0
-  "$PY" -m vint_adapt -m +experiment=s28_val_routing_shift data.lateral_shift=0.5 backbone.checkpoint=$NEW \
-    hydra.sweep.dir=outputs/s31/val hydra.sweep.subdir=tau3k_command_adapt_shift0.5_h0.06_s0 task.skip_done=true
+  val_image_row $NEW outputs/s31/val tau3k 0
+  val_routing_row $NEW outputs/s31/val tau3k
 fi
 if [[ $stream != a ]]; then
-  "$PY" -m vint_adapt +study=s8_adapt seed=0 task=gps_frozen_encoder eval.episodes=50 backbone.checkpoint=$NEW \
-    hydra.run.dir=outputs/s31/val/tau3k_gps_frozen_encoder_h0.06_s0 task.skip_done=true
-  image_row 1
+  val_gps_row $NEW outputs/s31/val tau3k
+  val_image_row $NEW outputs/s31/val tau3k 1
   # zero-shot with the goal given 0.75 s ahead (the image rows' lead) instead of the zero-shot rows' 1.5 s
   out=outputs/s31/val/zero_shot_shift_tau3k_lead0.75
   [[ -f $out/summary.json ]] || "$PY" -m vint_adapt task=evaluate checkpoint=$NEW env=val eval.episodes=50 \

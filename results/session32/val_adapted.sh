@@ -9,16 +9,13 @@
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
+source "$(dirname "${BASH_SOURCE[0]}")/../adapted_val_rows.sh"
 NEW=outputs/s32/pretrain_shift_towns240/model.pt
 stream=${1:-all}
 if [[ $stream != b ]]; then
-  "$PY" -m vint_adapt -m +experiment=s29_val_image_recovery seed=0 backbone.checkpoint=$NEW \
-    hydra.sweep.dir=outputs/s32/val hydra.sweep.subdir=towns240_image_finetune_act1-4_shift0.5_tau0.3_h0.06_s0 \
-    task.skip_done=true
+  val_image_row $NEW outputs/s32/val towns240 0
 fi
 if [[ $stream != a ]]; then
-  "$PY" -m vint_adapt +study=s8_adapt seed=0 task=gps_frozen_encoder eval.episodes=50 backbone.checkpoint=$NEW \
-    hydra.run.dir=outputs/s32/val/towns240_gps_frozen_encoder_h0.06_s0 task.skip_done=true
-  "$PY" -m vint_adapt -m +experiment=s28_val_routing_shift data.lateral_shift=0.5 backbone.checkpoint=$NEW \
-    hydra.sweep.dir=outputs/s32/val hydra.sweep.subdir=towns240_command_adapt_shift0.5_h0.06_s0 task.skip_done=true
+  val_gps_row $NEW outputs/s32/val towns240
+  val_routing_row $NEW outputs/s32/val towns240
 fi
