@@ -304,3 +304,13 @@ bash results/session26/shipped_study.sh
 # issue 19: belief tracking that follows the plan (graph.belief_plan_share 0.9 and 0.6) on the val lane map
 bash results/session32/nav_val.sh
 bash results/session30/nav_table.sh results/table_session32_nav.csv "outputs/s32/nav_val/*"
+
+# session 33 (issue 18): the 240-town stage shipped as vint_source240 (chosen on val: zero-shot 0.606 -> 0.857,
+# images level over seeds 0-1, routing 0.901 -> 0.964, GPS level; the image row's seed 1 is in val_adapted.sh above)
+# and its test rows (images, routing, GPS; 4 target trajectories, seeds 0-2; scratch's need no new rows); a fourth
+# shifted stage on 360 towns, zero-shot on val
+bash results/session33/ship.sh
+"$PY" -m vint_adapt -m +experiment=s33_test_source240_image
+"$PY" -m vint_adapt -m +experiment=s33_test_source240_routing
+"$PY" -m vint_adapt -m +experiment=s33_test_source240_gps
+"$PY" -m vint_adapt -m +experiment=s33_pretrain_shift_towns360

@@ -68,12 +68,27 @@ def study(tmp_path_factory) -> dict[str, tuple[str, dict[str, Any]]]:
     return jobs
 
 
+EXPERIMENT_LINE = re.compile(r"^\"\$PY\" -m vint_adapt -m \+experiment=(\S+)(?: backbone\.checkpoint=\S+)?$")
+SHIP_LINE = re.compile(r"^bash (results/\S+/ship\.sh)$")
+
+
+def _reproduce_steps() -> list[str]:
+    """scripts/reproduce.sh's steps in its order: each experiment it runs as it is, or from another starting
+    backbone (``backbone.checkpoint=``, e.g. a file restored from git history), by name, and each backbone its
+    ship scripts export into vint_adapt/weights as ``ship:<name>``; a line with other overrides runs a variant into
+    a folder of its own."""
+    steps = []
+    for line in REPRODUCE.read_text().splitlines():
+        if match := EXPERIMENT_LINE.match(line):
+            steps.append(match[1])
+        elif match := SHIP_LINE.match(line):
+            steps += [f"ship:{name}" for name in re.findall(r"--name (\S+)", (REPO / match[1]).read_text())]
+    return steps
+
+
 def _reproduced() -> list[str]:
-    """The experiments scripts/reproduce.sh runs, in its order: a line running one as it is, or from another
-    starting backbone (``backbone.checkpoint=``, e.g. a file restored from git history); a line with other
-    overrides runs a variant into a folder of its own."""
-    return re.findall(r"^\"\$PY\" -m vint_adapt -m \+experiment=(\S+)(?: backbone\.checkpoint=\S+)?$",
-                      REPRODUCE.read_text(), flags=re.MULTILINE)
+    """The experiments scripts/reproduce.sh runs, in its order."""
+    return [step for step in _reproduce_steps() if not step.startswith("ship:")]
 
 
 def _get(job: dict[str, Any], dotted: str) -> Any:
@@ -129,7 +144,7 @@ def test_the_sessions_2_to_5_jobs_carry_the_settings_they_ran_with(study) -> Non
 
 
 def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs_before_it(study) -> None:
-    order = _reproduced()
+    steps, order = _reproduce_steps(), _reproduced()
     assert [name for name, count in Counter(order).items() if count > 1] == [], "an experiment runs twice"
     assert set(order) <= set(EXPERIMENTS), set(order) - set(EXPERIMENTS)
     assert {name for name in EXPERIMENTS if re.match(r"s[2-6]_", name)} <= set(order), "a study block is not run"
@@ -140,8 +155,15 @@ def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs
         if job["task"]["kind"] == "train" and str(job["backbone"].get("encoder_init")).startswith("file:"):
             paths.append(job["backbone"]["encoder_init"].removeprefix("file:"))
         for path in map(Path, paths):
-            if path.parent == Path("vint_adapt/weights") and (REPO / path).is_file():
-                continue  # the shipped backbone, committed with the code
+            if path.parent == Path("vint_adapt/weights"):
+                if (REPO / path).is_file():
+                    continue  # the shipped backbone, committed with the code
+                # a backbone shipped once and since replaced: its ship script, run earlier, exports it again
+                assert f"ship:{path.stem}" in steps, f"{name} ({folder}) reads {path}, which no ship script writes"
+                if name in order:
+                    assert steps.index(f"ship:{path.stem}") < steps.index(name), \
+                        f"reproduce.sh runs {name} (reads {path}) before the ship script that writes it"
+                continue
             source = str(path.parent if path.name in ("model.pt", "encoder.pt") else path)
             assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
             writer = study[source][0]

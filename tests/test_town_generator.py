@@ -39,12 +39,16 @@ def test_forty_towns_have_distinct_layouts_and_looks_and_all_drive():
 
 
 def test_the_shipped_backbones_source_towns_stay_as_they_were():
-    # the shipped backbone's record names generated:0-39 and bright:0-39; a change here would silently change
-    # its source data
-    assert [generated_town(i).fingerprint() for i in (0, 1, 7, 39)] == ["6e95e016", "f764090f", "b9a8f623", "eb0cdc1d"]
+    # the shipped backbone's record names generated, bright and tinted 0-79; a change here would silently change
+    # its source data (the fingerprints of the datasets it was trained on)
+    indices = (0, 1, 7, 39, 40, 79)
+    assert [generated_town(i).fingerprint() for i in indices] == [
+        "6e95e016", "f764090f", "b9a8f623", "eb0cdc1d", "c53a09a5", "28e5fc85"]
     assert generated_town(7, "generated") == generated_town(7)
-    assert ([generated_town(i, "bright").fingerprint() for i in (0, 1, 7, 39)]
-            == ["88ac6a79", "31484de0", "80091050", "1cf9ab9d"])
+    assert [generated_town(i, "bright").fingerprint() for i in indices] == [
+        "88ac6a79", "31484de0", "80091050", "1cf9ab9d", "cbb3406c", "676d2ba4"]
+    assert [generated_town(i, "tinted").fingerprint() for i in indices] == [
+        "be351ce1", "cbdfaa97", "01571d00", "6c87c3f2", "2066fb9f", "257adbb3"]
 
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))

@@ -13,6 +13,8 @@ defaults:
   - override /task: command_adapt
 task:
   goal: routing
+backbone:
+  checkpoint: vint_adapt/weights/vint_source120.pt  # the backbone it ran on (session 31's ship script exports it)
 data:
   lateral_shift: 0.5
 hydra:

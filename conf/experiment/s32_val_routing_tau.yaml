@@ -9,6 +9,8 @@
 defaults:
   - /study/s8_adapt
   - override /task: command_adapt
+backbone:
+  checkpoint: vint_adapt/weights/vint_source120.pt  # the backbone it ran on (session 31's ship script exports it)
 data:
   lateral_shift: 0.5
 eval:
