@@ -9,9 +9,12 @@
 # (results/table.csv names the folders those sessions wrote, some laid out otherwise).
 # Sessions 14-19 adapted the then-shipped backbone vint_adapt/weights/vint_source40.pt (session 14's task=pretrain;
 # restore it with `git show 95c4123:vint_adapt/weights/vint_source40.pt`); since session 20 the default is
-# vint_source80 (the s19_pretrain_bright model), and since session 31 vint_source120 (vint_source80 + the two
-# shifted pretraining stages of sessions 29-30), so earlier blocks re-run on today's default unless given
-# backbone.checkpoint= (restore vint_source80 with `git show e824cf2:vint_adapt/weights/vint_source80.pt`).
+# vint_source80 (the s19_pretrain_bright model), since session 31 vint_source120 (vint_source80 + the two
+# shifted pretraining stages of sessions 29-30) and since session 33 vint_source240 (vint_source120 + a shifted
+# stage on 240 towns, session 32), so earlier blocks re-run on today's default unless given backbone.checkpoint=
+# (restore vint_source80 with `git show e824cf2:vint_adapt/weights/vint_source80.pt`, vint_source120 with
+# `git show d4e2ce3:vint_adapt/weights/vint_source120.pt`; session 31's ship script re-exports it for the blocks
+# that name it).
 #   2-5. pretrain a ViNT (0.2 h per source town, 6 epochs); adapt it on target data (0.01 / 0.02 / 0.06 h
 #        requested, whole 60 s trajectories of a 0.1 h pool), scratch on the same data, 800 AdamW steps of batch
 #        16 each (4,000 for the equal-compute rows); 50-episode evaluations in the test town.

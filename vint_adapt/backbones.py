@@ -24,7 +24,7 @@ from vint_adapt.atomic import write_json
 from vint_adapt.checkpoint import load_checkpoint, save_checkpoint
 
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
-SHIPPED_NAME = "vint_source120"
+SHIPPED_NAME = "vint_source240"
 MAX_SHIPPED_BYTES = 64 * 10**6  # the repository's limit for its one large binary
 
 
