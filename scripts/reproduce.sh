@@ -310,10 +310,20 @@ bash results/session30/nav_table.sh results/table_session32_nav.csv "outputs/s32
 
 # session 33 (issue 18): the 240-town stage shipped as vint_source240 (chosen on val: zero-shot 0.606 -> 0.857,
 # images level over seeds 0-1, routing 0.901 -> 0.964, GPS level; the image row's seed 1 is in val_adapted.sh above)
-# and its test rows (images, routing, GPS; 4 target trajectories, seeds 0-2; scratch's need no new rows); a fourth
-# shifted stage on 360 towns, zero-shot on val
+# and its test rows (images, routing, GPS; 4 target trajectories, seeds 0-2; scratch's need no new rows), with the
+# shipped fp16 file zero-shot, and routing with 1 target trajectory on it; a fourth shifted stage on 360 towns,
+# zero-shot on val
 bash results/session33/ship.sh
 "$PY" -m vint_adapt -m +experiment=s33_test_source240_image
 "$PY" -m vint_adapt -m +experiment=s33_test_source240_routing
 "$PY" -m vint_adapt -m +experiment=s33_test_source240_gps
+"$PY" -m vint_adapt -m +experiment=s33_test_1traj_routing_source240
+# the shipped fp16 file zero-shot on the episodes of session 32's test row of the fp32 model it was exported from
+"$PY" -m vint_adapt task=evaluate checkpoint=vint_adapt/weights/vint_source240.pt env=test eval.episodes=50 \
+  logger.wandb=false hydra.run.dir=outputs/s33/test/zero_shot_vint_source240
+"$PY" -m vint_adapt.results outputs/s33/test --out results/table_session33.csv
+bash results/session26/shipped_study.sh
+# issue 19: the vint_source240 image model (val) over the val town's >= 300 m routes
+bash results/session33/nav_val_source240.sh
+bash results/session30/nav_table.sh results/table_session33_nav.csv "outputs/s33/nav_val/*"
 "$PY" -m vint_adapt -m +experiment=s33_pretrain_shift_towns360

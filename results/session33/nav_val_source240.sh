@@ -4,7 +4,9 @@
 # the val town's >= 300 m routes (10 episodes, eval.reroute=true), the variants of
 # results/session31/nav_val_source120.sh on the same episodes: the official chain along each route, the lane map
 # with the pose localising along the plan, and the lane map with the head's belief filter and the goal by its
-# pixels. Run from the repository root after results/session30/nav_lanes_val.sh (it builds the map).
+# pixels; and, as the model drives the oracle-localised chain to every goal, the chain localised by the distance
+# head (the official deployment's rule: the best of the nodes around the last one), by the pixels, and by the
+# head's belief filter, and the far goal image with no map. Run from the repository root after results/session30/nav_lanes_val.sh (it builds the map).
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
@@ -14,6 +16,9 @@ OUT=outputs/s33/nav_val
 MAP=outputs/s30/maps/val_lanes_every3
 variants=("route graph.mode=route graph.localize=oracle"
           "lanes_oracle_follow topomap=$MAP graph.localize=oracle graph.follow_plan=true"
-          "lanes_model_belief_goalpix topomap=$MAP graph.localize=model graph.tracking=belief graph.goal_localize=pixels")
+          "lanes_model_belief_goalpix topomap=$MAP graph.localize=model graph.tracking=belief graph.goal_localize=pixels"
+          "route_model graph.mode=route graph.localize=model" "direct graph.mode=direct"
+          "route_pixels graph.mode=route graph.localize=pixels"
+          "route_model_belief graph.mode=route graph.localize=model graph.tracking=belief")
 navigate_variants "$OUT" source240 task=navigate graph.node_every=3 env=val checkpoint=$M eval.episodes=10 \
   eval.reroute=true logger.wandb=false -- "${variants[@]}"
