@@ -20,6 +20,8 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   ``reset`` records the chain. ``navigate_r4_every2`` / ``_every4`` localise every 2nd / 4th step only
   (``graph.localize_every``), a policy step in between. ``navigate_pixels_r4``: the node picked by the frame's
   pixels among the same 9 candidates (``graph.localize=pixels``), then one head forward for it alone.
+  ``navigate_belief16``: the head's belief filter (``graph.tracking=belief``, 16 candidates scored per
+  localisation), ``_every2`` / ``_every4`` localising every 2nd / 4th step.
 * ``explore_bank16``: the image-goal ViNT exploring (:mod:`vint_adapt.navigation.explore`): every 8th step (or
   when the subgoal is reached) the 16 of a 150-frame bank that look most like the current frame are grounded in
   one batched forward and the best is chosen; a policy step towards it in between.
@@ -133,6 +135,10 @@ def main(argv: list[str] | None = None) -> dict:
            for radius, every in ((4, 1), (8, 1), (4, 2), (4, 4))},
         "navigate_pixels_r4": NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
                                                topomap=empty_map(), mode="route", radius=4, localize="pixels"),
+        **{"navigate_belief16" + (f"_every{every}" if every > 1 else ""):
+           NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
+                            mode="route", tracking="belief", localize_every=every)
+           for every in (1, 2, 4)},
         "explore_bank16": ExplorationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
                                             proposer=ImageBank(_frame_bank(150)), candidates=16, decide_every=8),
     }
