@@ -323,7 +323,10 @@ bash results/session33/ship.sh
   logger.wandb=false hydra.run.dir=outputs/s33/test/zero_shot_vint_source240
 "$PY" -m vint_adapt.results outputs/s33/test --out results/table_session33.csv
 bash results/session26/shipped_study.sh
-# issue 19: the vint_source240 image model (val) over the val town's >= 300 m routes
+# issue 19: the vint_source240 image model (val) over the val town's >= 300 m routes (the chain by the pose, the
+# head's window and belief, the pixels; the lane map; the far goal image); then its test-row model in the test
+# town once
 bash results/session33/nav_val_source240.sh
-bash results/session30/nav_table.sh results/table_session33_nav.csv "outputs/s33/nav_val/*"
+bash results/session33/nav_test.sh
+bash results/session30/nav_table.sh results/table_session33_nav.csv "outputs/s33/nav_val/*" "outputs/s33/nav_test/*"
 "$PY" -m vint_adapt -m +experiment=s33_pretrain_shift_towns360
