@@ -6,7 +6,8 @@
 # with the pose localising along the plan, and the lane map with the head's belief filter and the goal by its
 # pixels; and, as the model drives the oracle-localised chain to every goal, the chain localised by the distance
 # head (the official deployment's rule: the best of the nodes around the last one), by the pixels, and by the
-# head's belief filter, and the far goal image with no map. Run from the repository root after results/session30/nav_lanes_val.sh (it builds the map).
+# head's belief filter (also localising every 4th step only, for speed), and the far goal image with no map.
+# Run from the repository root after results/session30/nav_lanes_val.sh (it builds the map).
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
@@ -19,6 +20,7 @@ variants=("route graph.mode=route graph.localize=oracle"
           "lanes_model_belief_goalpix topomap=$MAP graph.localize=model graph.tracking=belief graph.goal_localize=pixels"
           "route_model graph.mode=route graph.localize=model" "direct graph.mode=direct"
           "route_pixels graph.mode=route graph.localize=pixels"
-          "route_model_belief graph.mode=route graph.localize=model graph.tracking=belief")
+          "route_model_belief graph.mode=route graph.localize=model graph.tracking=belief"
+          "route_model_belief_every4 graph.mode=route graph.localize=model graph.tracking=belief graph.localize_every=4")
 navigate_variants "$OUT" source240 task=navigate graph.node_every=3 env=val checkpoint=$M eval.episodes=10 \
   eval.reroute=true logger.wandb=false -- "${variants[@]}"
