@@ -86,11 +86,6 @@ def _reproduce_steps() -> list[str]:
     return steps
 
 
-def _reproduced() -> list[str]:
-    """The experiments scripts/reproduce.sh runs, in its order."""
-    return [step for step in _reproduce_steps() if not step.startswith("ship:")]
-
-
 def _get(job: dict[str, Any], dotted: str) -> Any:
     for key in dotted.split("."):
         job = job[key]
@@ -144,7 +139,8 @@ def test_the_sessions_2_to_5_jobs_carry_the_settings_they_ran_with(study) -> Non
 
 
 def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs_before_it(study) -> None:
-    steps, order = _reproduce_steps(), _reproduced()
+    steps = _reproduce_steps()
+    order = [step for step in steps if not step.startswith("ship:")]
     assert [name for name, count in Counter(order).items() if count > 1] == [], "an experiment runs twice"
     assert set(order) <= set(EXPERIMENTS), set(order) - set(EXPERIMENTS)
     assert {name for name in EXPERIMENTS if re.match(r"s[2-6]_", name)} <= set(order), "a study block is not run"
@@ -159,16 +155,14 @@ def test_every_checkpoint_a_job_reads_is_written_by_an_experiment_reproduce_runs
                 if (REPO / path).is_file():
                     continue  # the shipped backbone, committed with the code
                 # a backbone shipped once and since replaced: its ship script, run earlier, exports it again
-                assert f"ship:{path.stem}" in steps, f"{name} ({folder}) reads {path}, which no ship script writes"
-                if name in order:
-                    assert steps.index(f"ship:{path.stem}") < steps.index(name), \
-                        f"reproduce.sh runs {name} (reads {path}) before the ship script that writes it"
-                continue
-            source = str(path.parent if path.name in ("model.pt", "encoder.pt") else path)
-            assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
-            writer = study[source][0]
+                writer = f"ship:{path.stem}"
+                assert writer in steps, f"{name} ({folder}) reads {path}, which no ship script writes"
+            else:
+                source = str(path.parent if path.name in ("model.pt", "encoder.pt") else path)
+                assert source in study, f"{name} ({folder}) reads {path}, which no experiment writes"
+                writer = study[source][0]
             if name in order:
-                assert writer in order and order.index(writer) < order.index(name), \
+                assert writer in steps and steps.index(writer) < steps.index(name), \
                     f"reproduce.sh runs {name} (reads {path}) before {writer} (writes it)"
 
 
