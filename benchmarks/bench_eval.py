@@ -3,7 +3,7 @@ episode reset untimed), and each variant's policy call alone inside that loop (t
 as ``policy_ms``: the simulator runs between calls, so it is slower than the model-only step of
 ``bench_model.py``, whose weights stay in cache).
 
-Usage: ``python benchmarks/bench_eval.py [--town test] [--steps 40] [--repeats 5] [--out results.json]``
+Usage: ``python benchmarks/bench_eval.py [--town test] [--steps 40] [--repeats 5] [--only NAME ...] [--out F]``
 
 Variants, timed round-robin (the machine is shared and noisy), medians of ``--repeats``:
 
@@ -21,7 +21,9 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   (``graph.localize_every``), a policy step in between. ``navigate_pixels_r4``: the node picked by the frame's
   pixels among the same 9 candidates (``graph.localize=pixels``), then one head forward for it alone.
   ``navigate_belief16``: the head's belief filter (``graph.tracking=belief``, 16 candidates scored per
-  localisation), ``_every2`` / ``_every4`` localising every 2nd / 4th step.
+  localisation), ``_every2`` / ``_every4`` localising every 2nd / 4th step. ``navigate_features_belief16``: the
+  same filter scoring its candidates by the policy's own frame tokens (``graph.localize=features``: each node's
+  token computed once per chain, at the untimed reset), then one policy step towards the subgoal.
 * ``explore_bank16``: the image-goal ViNT exploring (:mod:`vint_adapt.navigation.explore`): every 8th step (or
   when the subgoal is reached) the 16 of a 150-frame bank that look most like the current frame are grounded in
   one batched forward and the best is chosen; a policy step towards it in between.
@@ -112,6 +114,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--town", default="test")
     parser.add_argument("--steps", type=int, default=40, help="policy steps per timed repeat")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--only", nargs="+", default=None, help="time these variants alone (default: all)")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
     torch.manual_seed(0)
@@ -139,10 +142,17 @@ def main(argv: list[str] | None = None) -> dict:
            NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
                             mode="route", tracking="belief", localize_every=every)
            for every in (1, 2, 4)},
+        "navigate_features_belief16": NavigationPolicy(image_model, get_task("image")(), normalizer,
+                                                       config.cruise_speed, topomap=empty_map(), mode="route",
+                                                       tracking="belief", localize="features"),
         "explore_bank16": ExplorationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed,
                                             proposer=ImageBank(_frame_bank(150)), candidates=16, decide_every=8),
     }
-    runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()}
+    unknown = sorted(set(args.only or ()) - set(policies))
+    if unknown:
+        parser.error(f"--only: no variant named {unknown}; the variants are {sorted(policies)}")
+    runners = {name: make_runner(args.town, policy, args.steps) for name, policy in policies.items()
+               if not args.only or name in args.only}
     fns = {name: run for name, (_, run, _) in runners.items()}
     # settle=1: an untimed call of the same variant first, so its weights are warm in memory as in an evaluation
     timings = interleaved_medians(fns, repeats=args.repeats, warmup=1, settle=1,

@@ -17,6 +17,9 @@ os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 from tests.conftest import REPO, compose_config, run_cli  # noqa: E402
 from vint_adapt.evaluation.controller import (  # noqa: E402
     EGO_HALF_LENGTH,
+    ControllerConfig,
+    WaypointController,
+    ensembled_path,
     lookahead_point,
     path_curvature,
     pursuit_steering,
@@ -59,6 +62,34 @@ def test_lookahead_point_on_and_beyond_the_path():
     assert path_curvature(path) == 0.0
     circle = np.stack([10 * np.sin(np.linspace(0, 1, 6)), 10 * (1 - np.cos(np.linspace(0, 1, 6)))], 1)
     assert path_curvature(circle) == pytest.approx(0.1, rel=1e-6)
+
+
+def test_waypoint_ensembling_averages_the_overlapping_predictions_where_each_was_made():
+    """Three predictions a policy step apart along the x axis, the older ones 1 m further left: the tracked path
+    weighs each prediction's point for the same instant (the older ones shifted along by a step) by decay**age;
+    a 2-waypoint step (half an interval a policy step) interpolates; one prediction alone is itself."""
+    ahead = np.arange(6, dtype=np.float64)[:, None] * np.array([[1.0, 0.0]])  # origin + 5 waypoints, 1 m apart
+    newest, older, oldest = ahead + [2.0, 0.0], ahead + [1.0, 1.0], ahead + [0.0, 2.0]
+    path = ensembled_path([newest, older, oldest], np.array([2.0, 0.0]), step=1.0, decay=0.5)
+    np.testing.assert_allclose(path[0], [2.0, 0.0])
+    weights = np.array([1.0, 0.5, 0.25])
+    for k in range(1, 4):  # every prediction reaches instants 1-3
+        np.testing.assert_allclose(path[k], [2.0 + k, (weights @ [0.0, 1.0, 2.0]) / weights.sum()])
+    np.testing.assert_allclose(path[4], [6.0, 0.5 / 1.5])  # the oldest prediction ends at its 5th point
+    np.testing.assert_allclose(path[5], [7.0, 0.0])  # the newest alone
+    half = ensembled_path([newest, older], np.array([2.0, 0.0]), step=0.5, decay=1.0)
+    np.testing.assert_allclose(half[1], [(3.0 + 2.5) / 2, 0.5])
+    np.testing.assert_allclose(ensembled_path([newest], np.zeros(2), 1.0, 0.5)[1:], newest[1:])
+
+    controller = WaypointController(8.0, 2.5, ControllerConfig(waypoint_ensemble=3, waypoint_ensemble_decay=0.5))
+    for k, offset in enumerate((2.0, 1.0, 0.0)):  # robot-frame predictions from poses 1 m apart along x
+        controller.set_waypoints(ahead[1:] + [0.0, offset], np.array([float(k), 0.0]), 0.0)
+    np.testing.assert_allclose(controller._world[1], [3.0, (weights @ [0.0, 1.0, 2.0]) / weights.sum()])
+    controller.reset()
+    controller.set_waypoints(ahead[1:], np.zeros(2), 0.0)
+    np.testing.assert_allclose(controller._world, ahead)  # a new episode starts without the old predictions
+    with pytest.raises(ValueError, match="waypoint_ensemble"):
+        WaypointController(8.0, 2.5, ControllerConfig(waypoint_ensemble=0))
 
 
 # --------------------------------------------------------------------------------------------- goals

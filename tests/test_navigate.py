@@ -120,6 +120,16 @@ def test_navigate_recipe_localises_plans_and_reports(workspace: Path, tiny_backb
     assert 0.0 <= pixels["policy_figures"]["localized_within_2_nodes"] <= 1.0
     assert pixels["mean_route_length"] == pytest.approx(learned["mean_route_length"])
 
+    # the policy's own frame tokens localise (no forward per candidate), inside the belief filter; the goal's
+    # node by the same tokens
+    features = _navigate(workspace, tmp_path / "features", model, f"topomap={val_map}", "graph.localize=features",
+                         "graph.tracking=belief")
+    assert features["policy"] == "navigate (graph, features localisation, belief tracking)"
+    assert features["policy_figures"]["localize"] == features["policy_figures"]["goal_localize"] == "features"
+    assert features["policy_figures"]["localizations"] == 32
+    assert 0.0 <= features["policy_figures"]["localized_within_2_nodes"] <= 1.0
+    assert features["mean_route_length"] == pytest.approx(learned["mean_route_length"])
+
     # the official single-path deployment: a chain along each route (>= 120 m: a node every 16 m and the end)
     chain = _navigate(workspace, tmp_path / "chain", model, "graph.mode=route", "graph.localize=oracle")
     assert chain["policy"] == "navigate (route, oracle localisation)"

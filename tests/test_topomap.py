@@ -432,3 +432,48 @@ def test_following_a_plan_localises_along_it_and_not_on_the_branch_beside_it() -
     assert pixels.candidates(3).tolist() == [3, 4]
     localizer.follow(None)
     assert set(pixels.candidates(1)) == {0, 1, 2, 3, 5}
+
+
+def test_feature_localisation_reads_the_policy_s_own_tokens_in_frames() -> None:
+    """``graph.localize=features``: each node's observation token is computed once, by the model the policy
+    steps; the current frame's is the one in the stepper's context, so a frame recorded at a node scores 0 there
+    and that node is found; the gap is in frames, the median traversal edge's gap being its length (4 frames)."""
+    from vint_adapt.inference import ViNTPolicy
+    from vint_adapt.navigation.belief import BeliefLocalizer
+    from vint_adapt.navigation.feature_distance import FeatureLocalizer, traversal_scale, unit_rows
+    from vint_adapt.navigation.localize import Localizer
+
+    torch.manual_seed(0)
+    model = ViNT(**SMALL).eval()
+    with torch.no_grad():  # a signal that depends on the inputs (default-initialised encoders flatten it)
+        for module in model.modules():
+            if isinstance(module, torch.nn.BatchNorm2d):
+                module.running_var.uniform_(0.05, 0.2)
+                module.running_mean.uniform_(-0.2, 0.2)
+    recorded = _drive("map", 0.0, 80, 6)
+    topomap = map_nodes([recorded], node_every=4, context_size=1)
+    stepper = ViNTPolicy(model)
+    features = FeatureLocalizer(Localizer(stepper.model, topomap, radius=3), stepper.model.encode_frames, batch_size=7)
+    with torch.no_grad():
+        tokens = unit_rows(stepper.model.encode_frames(features.node_images))
+    torch.testing.assert_close(features.node_tokens, tokens, rtol=1e-4, atol=1e-5)  # batched as one
+    source, target = np.arange(len(topomap) - 1), np.arange(1, len(topomap))
+    gaps = 1.0 - (tokens[source] * tokens[target]).sum(dim=1).numpy()
+    assert np.median(features.frames_per_gap * gaps) == pytest.approx(4.0, rel=1e-4)
+    assert features.frames_per_gap == pytest.approx(traversal_scale(topomap.edges, tokens), rel=1e-4)
+    assert traversal_scale([], tokens) == 1.0
+    for node in (3, 11):
+        frame = int(topomap.frame[node])
+        for image in recorded.frames[frame - 1:frame + 1]:
+            context = stepper.observe(image)
+        distances, actions = features.score(context, np.arange(len(topomap)))
+        assert actions is None and distances[node] == pytest.approx(0.0, abs=1e-3)
+        assert int(np.argmin(distances)) == node and np.sort(distances)[1] > 0.5
+        found = features.localize(context, around=node - 1)  # the window rule: the best within 3 hops
+        assert found.node == node and found.towards(node) is None  # no actions: the policy step drives
+        stacked = normalize_frames(frames_to_channels(recorded.frames[frame - 1:frame + 1])[None])
+        np.testing.assert_allclose(features.score(stacked, np.arange(len(topomap)))[0], distances, atol=1e-3)
+        tracker = BeliefLocalizer(features, node_every=4, candidates=5)  # every node at the first call
+        assert tracker.localize(context, around=None).node == node
+    goal = torch.from_numpy(topomap.images[7]).permute(2, 0, 1)[None]
+    assert int(np.argmin(features.distances_from_nodes(goal))) == 7

@@ -77,6 +77,10 @@ class GraphLocalizer(StrEnum):
     # the node whose image the current frame's pixels differ least from (navigation/pixel_distance.py), its
     # distance in frames from the head: session 24's replay placed the car better by pixels than by any head
     pixels = "pixels"
+    # the node whose observation token (ViNT's own encoding of a frame, computed once per node) is nearest the
+    # current frame's, in frames by a scale fitted on the map's traversal edges (navigation/feature_distance.py):
+    # no forward per candidate, so a control step costs about one policy step
+    features = "features"
     oracle = "oracle"  # the current pose (privileged: a reference)
 
 

@@ -22,6 +22,7 @@ Conventions (world frame, robot frame) come from :mod:`vint_adapt.geometry`.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Optional
 
@@ -44,6 +45,12 @@ class ControllerConfig:
     # target speed = the waypoints' own spacing / waypoint_dt (else cruise). Off: on the val town it changed
     # nothing (the curvature cap already slows a learned policy to the autopilot's junction speed, 4.3 m/s)
     speed_from_waypoints: bool = False
+    # temporal ensembling: the path tracked is the weighted mean of the last n predictions' waypoints for the same
+    # future instants (a prediction j policy steps old weighs decay**j; 1 = the newest prediction alone). Why: the
+    # image policy's lane offset wanders from one prediction to the next (its views resolve the offset to a
+    # pixel or two); averaging the overlapping predictions, each kept where it was made, steadies it
+    waypoint_ensemble: int = 1
+    waypoint_ensemble_decay: float = 0.5
 
 
 def pursuit_steering(target: np.ndarray, half_length: float = EGO_HALF_LENGTH) -> float:
@@ -108,6 +115,26 @@ def path_curvature(path: np.ndarray) -> float:
     return float(np.max(2.0 * cross[ok] / denom[ok]))
 
 
+def ensembled_path(predictions: list[np.ndarray], origin: np.ndarray, step: float, decay: float) -> np.ndarray:
+    """The weighted mean path of overlapping world-frame predictions ``[H + 1, 2]`` (each from its own origin,
+    newest first, one policy step apart) for the newest one's instants: point k of the result (k = 1..H, k
+    waypoint intervals ahead) averages the points that prediction j steps old gives for that instant (its point
+    ``k + j * step``, linearly interpolated, where it reaches that far), weighted ``decay**j``; point 0 is
+    ``origin``. ``step``: waypoint intervals per policy step."""
+    horizon = len(predictions[0]) - 1
+    total, weight = np.zeros((horizon, 2)), np.zeros(horizon)
+    ahead = np.arange(1, horizon + 1, dtype=np.float64)
+    for age, path in enumerate(predictions):
+        index = ahead + age * step
+        reach = index <= horizon + 1e-9
+        if not reach.any():
+            break
+        points = np.stack([np.interp(index[reach], np.arange(len(path)), path[:, d]) for d in range(2)], axis=1)
+        total[reach] += decay**age * points
+        weight[reach] += decay**age
+    return np.vstack([origin, total / weight[:, None]])
+
+
 class WaypointController:
     """``controller(env) -> [acceleration, steering]`` for :meth:`TownEnv.drive`, tracking the last waypoints.
 
@@ -116,10 +143,15 @@ class WaypointController:
     """
 
     def __init__(self, cruise_speed: float, max_lateral_accel: float, config: ControllerConfig | None = None,
-                 waypoint_dt: float = 0.25) -> None:
+                 waypoint_dt: float = 0.25, policy_dt: float | None = None) -> None:
         self.config = config or ControllerConfig()
+        if self.config.waypoint_ensemble < 1 or not 0.0 < self.config.waypoint_ensemble_decay <= 1.0:
+            raise ValueError("eval.waypoint_ensemble must be >= 1 and eval.waypoint_ensemble_decay in (0, 1], got "
+                             f"{self.config.waypoint_ensemble} and {self.config.waypoint_ensemble_decay}")
         self.cruise_speed = float(cruise_speed)
         self.waypoint_dt = float(waypoint_dt)  # [s] between consecutive waypoints (the policy's frame period)
+        self.policy_dt = self.waypoint_dt if policy_dt is None else float(policy_dt)  # [s] between predictions
+        self._history: deque[np.ndarray] = deque(maxlen=int(self.config.waypoint_ensemble))  # world, newest first
         self.max_lateral_accel = float(self.config.max_lateral_accel or max_lateral_accel)
         self._world: np.ndarray | None = None  # [N, 2] world-frame path (prediction origin first)
         self._speed_cap = self.cruise_speed
@@ -128,16 +160,23 @@ class WaypointController:
     def reset(self) -> None:
         """Forget the waypoints (drive straight at cruise speed until new ones arrive)."""
         self._world, self._speed_cap, self.last_target = None, self.cruise_speed, None
+        self._history.clear()
 
     def set_waypoints(self, waypoints: np.ndarray | None, origin: np.ndarray, yaw: float) -> None:
         """Robot-frame waypoints ``[H, 2]`` in metres predicted at world pose ``(origin, yaw)``; None = straight."""
         if waypoints is None or len(waypoints) == 0:
             self._world, self._speed_cap = None, self.cruise_speed
+            self._history.clear()
             return
         local = np.vstack([np.zeros((1, 2)), np.asarray(waypoints, dtype=np.float64)[:, :2]])
         if not np.all(np.isfinite(local)):
             local = np.array([[0.0, 0.0], [1.0, 0.0]])
         self._world = from_robot_frame(local, origin, yaw)
+        if self.config.waypoint_ensemble > 1:
+            self._history.appendleft(self._world)
+            self._world = ensembled_path(list(self._history), np.asarray(origin, dtype=np.float64)[:2],
+                                         self.policy_dt / self.waypoint_dt, self.config.waypoint_ensemble_decay)
+            local = to_robot_frame(self._world, origin, yaw)
         kappa = path_curvature(local)
         cap = np.sqrt(self.max_lateral_accel / kappa) if kappa > 1e-6 else np.inf
         cap = float(np.clip(cap, self.config.min_speed, self.cruise_speed))

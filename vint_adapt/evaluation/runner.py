@@ -407,9 +407,10 @@ def evaluate(town: Any, policy: Policy | str, settings: EvalConfig | None = None
         meta = {**file_meta, **meta}
     # a model drives the town through the camera it was trained with
     config = resolve_town_config(config, meta.get("camera"))
-    env = make_env(config, settings, getattr(policy, "policy_hz", 4), image_size)
+    policy_hz = getattr(policy, "policy_hz", 4)
+    env = make_env(config, settings, policy_hz, image_size)
     controller = WaypointController(config.cruise_speed, config.max_lateral_accel, settings,
-                                    waypoint_dt=policy.waypoint_dt)
+                                    waypoint_dt=policy.waypoint_dt, policy_dt=1.0 / policy_hz)
     metrics = EvalMetrics()
     results: list[EpisodeResult] = []
     traces: list[EpisodeTrace] = []

@@ -34,6 +34,7 @@ import torch
 from vint_adapt.config import GraphLocalizer, NavigationMode
 from vint_adapt.evaluation.goals import render_goal_frame
 from vint_adapt.evaluation.runner import ModelPolicy
+from vint_adapt.navigation.feature_distance import FeatureLocalizer
 from vint_adapt.navigation.localize import Localization, Localizer, next_subgoal, plan
 from vint_adapt.navigation.pixel_distance import PixelDistance
 from vint_adapt.navigation.topomap import TopoMap, node_spacing_m
@@ -193,14 +194,22 @@ class NavigationPolicy(ImageGoalDriver):
         self.topomap = topomap
         self.localizer = Localizer(self.scorer, topomap, radius=radius)
         # what picks the car's node (graph.localize) and the goal's (graph.goal_localize): the head, or the pixels
-        pixels = (self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
-                  if GraphLocalizer.pixels in (self.localize_with, self.goal_localize_with) else None)
-        self.node_scorer = pixels if self.localize_with == GraphLocalizer.pixels else self.localizer
-        self.goal_scorer = pixels if self.goal_localize_with == GraphLocalizer.pixels else self.localizer
+        scorers = {GraphLocalizer.model: self.localizer}
+        if GraphLocalizer.pixels in (self.localize_with, self.goal_localize_with):
+            scorers[GraphLocalizer.pixels] = self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
+        if GraphLocalizer.features in (self.localize_with, self.goal_localize_with):
+            scorers[GraphLocalizer.features] = FeatureLocalizer(self.localizer, self._encode_frames)
+        self.node_scorer = scorers.get(self.localize_with, self.localizer)
+        self.goal_scorer = scorers.get(self.goal_localize_with, self.localizer)
         self.tracker = tracking_localizer(self.node_scorer, self.tracking, self.node_every, **self.belief_options)
         if self.localize_with == GraphLocalizer.pixels:  # the head says how far the picked node is
             self.tracker = PixelLocalizer(self.tracker, self.localizer)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
+
+    def _encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
+        """Observation tokens ``[N, D]`` of normalised frames ``[N, 3, H, W]``, by the model the policy steps (the
+        stepper's inference copy when there is one: the tokens its context holds)."""
+        return self.scorer.encode_frames(frames)
 
     def _goal_node_from_image(self) -> int:
         """The node the distance head (the pixels, with ``goal_localize=pixels``) finds nearest before the goal
