@@ -79,7 +79,8 @@ class GraphLocalizer(StrEnum):
     pixels = "pixels"
     # the node whose observation token (ViNT's own encoding of a frame, computed once per node) is nearest the
     # current frame's, in frames by a scale fitted on the map's traversal edges (navigation/feature_distance.py):
-    # no forward per candidate, so a control step costs about one policy step
+    # no forward per candidate. A baseline, not a localiser: on val it placed the car within 2 nodes 0.17 of the
+    # steps (the head 0.92; session 34), the tokens carry the road's shape, not the place
     features = "features"
     oracle = "oracle"  # the current pose (privileged: a reference)
 

@@ -58,8 +58,9 @@ COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "train_env", "data_hours",
     "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
-    "goal_lead_s", "goal_window_s", "command_rule", "episodes", "success", "in_lane", "collision_rate", "offroad_rate",
-    "timeout_rate", "arrival_rate", "progress", "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
+    "goal_lead_s", "goal_window_s", "command_rule", "waypoint_ensemble", "waypoint_ensemble_decay", "episodes",
+    "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
+    "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
     *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds", "global_steps", "trainable_params",
     "total_params",
 )
@@ -78,11 +79,12 @@ EVAL_METRICS = ("success", "in_lane", "collision_rate", "offroad_rate", "timeout
                 "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES, *LANE_KEYS)
 NUMERIC = {
     "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "data_hours", "data_fraction",
-    "pool_hours", "train_hours", "train_trajectories", "seed", "goal_lead_s", "episodes", *EVAL_METRICS,
+    "pool_hours", "train_hours", "train_trajectories", "seed", "goal_lead_s", "waypoint_ensemble",
+    "waypoint_ensemble_decay", "episodes", *EVAL_METRICS,
     "val_total_loss", "train_seconds", "global_steps", "trainable_params", "total_params", *DISTANCE_KEYS,
 }
-INTEGER = {"adapter_only_steps", "train_trajectories", "seed", "episodes", "global_steps", "trainable_params",
-           "total_params"}
+INTEGER = {"adapter_only_steps", "waypoint_ensemble", "train_trajectories", "seed", "episodes", "global_steps",
+           "trainable_params", "total_params"}
 
 # goal modality (task-spec name) -> (column label of the paper table, short label in method names)
 GOAL_LABELS = {"image": ("Images", "images"), "position": ("Positions", "GPS"), "routing": ("Routing", "routing")}
@@ -239,6 +241,9 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
            "goal_pace": record.get("config.eval.goal_pace") if evaluated else None,
            "goal_lead_s": _goal_lead(record.get("eval.goal_lead_s"), record.get("config.eval.goal_horizon_s"))
            if evaluated else None,
+           # the controller's temporal ensembling (evaluations before it existed tracked the newest prediction)
+           "waypoint_ensemble": (record.get("config.eval.waypoint_ensemble") or 1) if evaluated else None,
+           "waypoint_ensemble_decay": record.get("config.eval.waypoint_ensemble_decay") if evaluated else None,
            **{key: record.get(f"eval.{key}") for key in EVAL_METRICS}}
     return {key: row.get(key) for key in COLUMNS}
 

@@ -13,6 +13,11 @@ the belief filter's temperature and the subgoal rule read it as they read the he
 ``1 - cosine similarity`` is scaled so that the median gap between nodes joined by a traversal edge equals
 that edge's median length in frames. The scale comes from the map's own images; poses are never read. It
 returns no actions (as a distance-only model): the subgoal is driven to by one policy step.
+
+Measured (session 34, val town, 300 m routes): it does not localise, within 2 nodes 0.17 of the steps inside the
+belief filter against the head's 0.92, at 0.7 ms a localisation. The tokens are made for steering and carry the
+road's shape near the car, which many places share; like the pixels, it is a baseline for what a localiser must
+tell apart.
 """
 
 from __future__ import annotations
