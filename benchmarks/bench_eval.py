@@ -21,7 +21,8 @@ Variants, timed round-robin (the machine is shared and noisy), medians of ``--re
   (``graph.localize_every``), a policy step in between. ``navigate_pixels_r4``: the node picked by the frame's
   pixels among the same 9 candidates (``graph.localize=pixels``), then one head forward for it alone.
   ``navigate_belief16``: the head's belief filter (``graph.tracking=belief``, 16 candidates scored per
-  localisation), ``_every2`` / ``_every4`` localising every 2nd / 4th step. ``navigate_features_belief16``: the
+  localisation), ``_every2`` / ``_every4`` localising every 2nd / 4th step, ``navigate_belief8`` / ``4``
+  scoring 8 / 4 candidates (``graph.belief_candidates``). ``navigate_features_belief16``: the
   same filter scoring its candidates by the policy's own frame tokens (``graph.localize=features``: each node's
   token computed once per chain, at the untimed reset), then one policy step towards the subgoal.
 * ``explore_bank16``: the image-goal ViNT exploring (:mod:`vint_adapt.navigation.explore`): every 8th step (or
@@ -142,6 +143,10 @@ def main(argv: list[str] | None = None) -> dict:
            NavigationPolicy(image_model, get_task("image")(), normalizer, config.cruise_speed, topomap=empty_map(),
                             mode="route", tracking="belief", localize_every=every)
            for every in (1, 2, 4)},
+        **{f"navigate_belief{count}": NavigationPolicy(image_model, get_task("image")(), normalizer,
+                                                       config.cruise_speed, topomap=empty_map(), mode="route",
+                                                       tracking="belief", belief={"candidates": count})
+           for count in (8, 4)},
         "navigate_features_belief16": NavigationPolicy(image_model, get_task("image")(), normalizer,
                                                        config.cruise_speed, topomap=empty_map(), mode="route",
                                                        tracking="belief", localize="features"),

@@ -233,6 +233,19 @@ def test_an_evaluation_at_another_goal_lead_is_a_row_of_its_own(sweep: Path, wor
     assert {r["episodes"] for r in rows if r["goal_lead_s"] == 0.5} == {2}
 
 
+def test_an_evaluation_with_temporal_ensembling_is_a_row_of_its_own(sweep: Path, workspace: Path,
+                                                                     tmp_path: Path) -> None:
+    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
+    ensembled = tmp_path / "eval_ensembled"
+    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10",
+            "eval.route_length=40", "+eval_probe=waypoint_ensemble5", "eval.pictures=false", "logger.wandb=false",
+            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={ensembled}", cwd=workspace)
+    rows = [r for r in collect_rows([sweep, ensembled]) if r["model"] and Path(r["model"]).parent == job.resolve()]
+    # the job's own evaluation (1 episode) is not replaced by the one with more episodes but another controller
+    controllers = [(r["waypoint_ensemble"], r["waypoint_ensemble_decay"], r["episodes"]) for r in rows]
+    assert sorted(controllers, key=str) == [(1, None, 1), (5, 0.7, 2)]
+
+
 def test_rows_name_the_goal_window_their_models_trained_on(sweep: Path, tmp_path: Path) -> None:
     from vint_adapt.results import goal_window
 

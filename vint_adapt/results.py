@@ -233,6 +233,8 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
     training["goal_window_s"] = goal_window(training.get("goal"), goal_options, model,
                                             lambda key: setting(f"data.{key}"))
     training["command_rule"] = command_rule(training.get("goal"), goal_options, model)
+    # the controller's temporal ensembling (evaluations made before it existed tracked the newest prediction)
+    ensemble = (record.get("config.eval.waypoint_ensemble") or 1) if evaluated else None
     # kind: what the row describes, a trained model (also when a later evaluation job measured it) or a policy
     row = {"job_dir": str(job), "model": model, "method": method, "family": family,
            "kind": "train" if trained else kind, **training,
@@ -241,9 +243,9 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
            "goal_pace": record.get("config.eval.goal_pace") if evaluated else None,
            "goal_lead_s": _goal_lead(record.get("eval.goal_lead_s"), record.get("config.eval.goal_horizon_s"))
            if evaluated else None,
-           # the controller's temporal ensembling (evaluations before it existed tracked the newest prediction)
-           "waypoint_ensemble": (record.get("config.eval.waypoint_ensemble") or 1) if evaluated else None,
-           "waypoint_ensemble_decay": record.get("config.eval.waypoint_ensemble_decay") if evaluated else None,
+           "waypoint_ensemble": ensemble,
+           "waypoint_ensemble_decay": record.get("config.eval.waypoint_ensemble_decay")
+           if (ensemble or 1) > 1 else None,
            **{key: record.get(f"eval.{key}") for key in EVAL_METRICS}}
     return {key: row.get(key) for key in COLUMNS}
 
@@ -454,7 +456,8 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
 
     A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
     training job's row; when the same model was evaluated in the same town and domain (camera, goal pace, lead)
-    more than once, the evaluation with the most episodes is kept.
+    with the same controller (its temporal ensembling) more than once, the evaluation with the most episodes is
+    kept.
     """
     roots = [Path(root) for root in roots]
     tables, folders = [r for r in roots if r.suffix == ".csv"], [r for r in roots if r.suffix != ".csv"]
@@ -467,7 +470,8 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
     order: list[tuple] = []
     for index, row in enumerate(rows):
         key = (_model_key(row["model"]), row["eval_town"], row.get("camera"), row.get("goal_pace"),
-               row.get("goal_lead_s")) if row.get("model") and row.get("kind") == "train" else ("row", index)
+               row.get("goal_lead_s"), row.get("waypoint_ensemble") or 1, row.get("waypoint_ensemble_decay"),
+               ) if row.get("model") and row.get("kind") == "train" else ("row", index)
         if key not in best:
             order.append(key)
             best[key] = row
