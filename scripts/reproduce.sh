@@ -330,3 +330,15 @@ bash results/session33/nav_val_source240.sh
 bash results/session33/nav_test.sh
 bash results/session30/nav_table.sh results/table_session33_nav.csv "outputs/s33/nav_val/*" "outputs/s33/nav_test/*"
 "$PY" -m vint_adapt -m +experiment=s33_pretrain_shift_towns360
+
+# session 34 (issue 18): the 360-town stage on val (zero-shot 0.857 -> 0.931; adapted images, GPS, routing; not
+# shipped: routing 0.964 -> 0.896 at seed 0); the controller's temporal ensembling (+eval_probe=waypoint_ensemble5)
+# chosen on vint_source240's val models, then on its test rows and their scratch rows once (evaluation only)
+bash results/session34/val_backbone.sh
+bash results/session34/val_ensemble.sh
+"$PY" -m vint_adapt.results outputs/s34/val outputs/s34/val_ensemble --out results/table_session34_val.csv
+bash results/session34/test_ensemble.sh
+# issue 19: the chain localised by the policy's own frame tokens (graph.localize=features), and the head's belief
+# filter with 8 / 4 candidates or every 2nd step, for speed (val)
+bash results/session34/nav_val_features.sh
+bash results/session30/nav_table.sh results/table_session34_nav.csv "outputs/s34/nav_val/*"
