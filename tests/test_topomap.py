@@ -66,16 +66,23 @@ def test_batched_distance_head_equals_the_plain_forward() -> None:
             assert batched[k] == pytest.approx(float(model(obs, goal)[0]), abs=1e-4)
 
 
-def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() -> None:
-    from vint_adapt.navigation.localize import Localizer
-
+def _responsive_vint() -> ViNT:
+    """A small ViNT (seed 0) whose outputs depend on its inputs: default-initialised encoders flatten them, so
+    its BatchNorm statistics are drawn at random."""
     torch.manual_seed(0)
     model = ViNT(**SMALL).eval()
-    with torch.no_grad():  # a signal that depends on the inputs (default-initialised encoders flatten it)
+    with torch.no_grad():
         for module in model.modules():
             if isinstance(module, torch.nn.BatchNorm2d):
                 module.running_var.uniform_(0.05, 0.2)
                 module.running_mean.uniform_(-0.2, 0.2)
+    return model
+
+
+def test_localizer_encodes_the_context_once_with_the_plain_forward_s_result() -> None:
+    from vint_adapt.navigation.localize import Localizer
+
+    model = _responsive_vint()
     topomap = map_nodes([_drive("a", 0.0, 40, 4)], node_every=3, context_size=1)
     localizer = Localizer(model, topomap, batch_size=5)  # several chunks
     obs = normalize_frames(frames_to_channels(_drive("b", 0.0, 2, 5).frames)[None])
@@ -443,13 +450,7 @@ def test_feature_localisation_reads_the_policy_s_own_tokens_in_frames() -> None:
     from vint_adapt.navigation.feature_distance import FeatureLocalizer, traversal_scale, unit_rows
     from vint_adapt.navigation.localize import Localizer
 
-    torch.manual_seed(0)
-    model = ViNT(**SMALL).eval()
-    with torch.no_grad():  # a signal that depends on the inputs (default-initialised encoders flatten it)
-        for module in model.modules():
-            if isinstance(module, torch.nn.BatchNorm2d):
-                module.running_var.uniform_(0.05, 0.2)
-                module.running_mean.uniform_(-0.2, 0.2)
+    model = _responsive_vint()
     recorded = _drive("map", 0.0, 80, 6)
     topomap = map_nodes([recorded], node_every=4, context_size=1)
     stepper = ViNTPolicy(model)
