@@ -4,7 +4,8 @@
 # episodes of results/session32/val_backbone.sh: vint_source240's fp32 model 0.857 / 0.436), then, as it passed,
 # session 31's three adapted val rows on it (results/adapted_val_rows.sh: images seeds 0-1, GPS, routing; the
 # shipped backbone's rows in results/table_session32_val.csv). `$0 a` runs the image rows only, `$0 b` the GPS and
-# routing rows; each skips what is done. Run from the repository root after the pretraining.
+# routing rows, `$0 c` (as routing fell at seed 0: 0.964 -> 0.896) routing at seed 1 on both backbones; each skips
+# what is done. Run from the repository root after the pretraining.
 set -euo pipefail
 PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
@@ -19,7 +20,11 @@ if [[ $stream != b ]]; then
   val_image_row $NEW $OUT towns360 0
   val_image_row $NEW $OUT towns360 1
 fi
-if [[ $stream != a ]]; then
+if [[ $stream == all || $stream == b ]]; then
   val_gps_row $NEW $OUT towns360
   val_routing_row $NEW $OUT towns360
+fi
+if [[ $stream == all || $stream == c ]]; then
+  val_routing_row $NEW $OUT towns360 1
+  val_routing_row outputs/s32/pretrain_shift_towns240/model.pt $OUT towns240 1
 fi
