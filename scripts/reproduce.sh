@@ -332,7 +332,7 @@ bash results/session30/nav_table.sh results/table_session33_nav.csv "outputs/s33
 "$PY" -m vint_adapt -m +experiment=s33_pretrain_shift_towns360
 
 # session 34 (issue 18): the 360-town stage on val (zero-shot 0.857 -> 0.931; adapted images, GPS, routing; not
-# shipped: routing 0.964 -> 0.896 at seed 0); the controller's temporal ensembling (+eval_probe=waypoint_ensemble5)
+# shipped: routing 0.953 -> 0.918 over seeds 0-1); the controller's temporal ensembling (+eval_probe=waypoint_ensemble5)
 # chosen on vint_source240's val models, then on its test rows and their scratch rows once (evaluation only)
 bash results/session34/val_backbone.sh
 bash results/session34/val_ensemble.sh
