@@ -201,14 +201,20 @@ def test_paper_table_prefers_the_longest_training_at_the_largest_size() -> None:
     assert (size, n) == (0.02, 2) and mean == pytest.approx(0.7)
 
 
-def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:
+def _evaluate_first_job_again(sweep: Path, workspace: Path, out: Path, *overrides: str) -> Path:
+    """The sweep's first job evaluated again into ``out`` with 2 short episodes in the town the jobs evaluated
+    themselves in (eval.env's default, val) and ``overrides``; returns the job."""
     job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
-    trained = json.loads((job / "summary.json").read_text())
+    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10",
+            "eval.route_length=40", *overrides, "eval.pictures=false", "logger.wandb=false",
+            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={out}", cwd=workspace)
+    return job
+
+
+def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:
     again = tmp_path / "eval_again"
-    # in the town the jobs evaluated themselves in (eval.env's default, val)
-    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10", "eval.route_length=40",
-            "eval.pictures=false", "logger.wandb=false", f"paths.cache_dir={workspace / '.cache'}",
-            f"hydra.run.dir={again}", cwd=workspace)
+    job = _evaluate_first_job_again(sweep, workspace, again)
+    trained = json.loads((job / "summary.json").read_text())
     rows = collect_rows([sweep, again])
     assert len(rows) == 4  # still one row per trained model
     row = next(r for r in rows if r["model"] and Path(r["model"]).parent == job.resolve())
@@ -222,11 +228,8 @@ def test_a_re_evaluation_with_more_episodes_replaces_the_jobs_own(sweep: Path, w
 
 
 def test_an_evaluation_at_another_goal_lead_is_a_row_of_its_own(sweep: Path, workspace: Path, tmp_path: Path) -> None:
-    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
     nearer = tmp_path / "eval_nearer"
-    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10",
-            "eval.route_length=40", "eval.goal_horizon_s=0.5", "eval.pictures=false", "logger.wandb=false",
-            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={nearer}", cwd=workspace)
+    job = _evaluate_first_job_again(sweep, workspace, nearer, "eval.goal_horizon_s=0.5")
     rows = [r for r in collect_rows([sweep, nearer]) if r["model"] and Path(r["model"]).parent == job.resolve()]
     own_lead = json.loads((job / "summary.json").read_text())["evaluation"]["goal_lead_s"]
     assert sorted(r["goal_lead_s"] for r in rows) == sorted([0.5, own_lead])  # not one replacing the other
@@ -235,11 +238,8 @@ def test_an_evaluation_at_another_goal_lead_is_a_row_of_its_own(sweep: Path, wor
 
 def test_an_evaluation_with_temporal_ensembling_is_a_row_of_its_own(sweep: Path, workspace: Path,
                                                                      tmp_path: Path) -> None:
-    job = sorted(p for p in sweep.iterdir() if (p / "summary.json").is_file())[0]
     ensembled = tmp_path / "eval_ensembled"
-    run_cli("task=evaluate", f"checkpoint={job}", "env=val", "eval.episodes=2", "eval.max_steps=10",
-            "eval.route_length=40", "+eval_probe=waypoint_ensemble5", "eval.pictures=false", "logger.wandb=false",
-            f"paths.cache_dir={workspace / '.cache'}", f"hydra.run.dir={ensembled}", cwd=workspace)
+    job = _evaluate_first_job_again(sweep, workspace, ensembled, "+eval_probe=waypoint_ensemble5")
     rows = [r for r in collect_rows([sweep, ensembled]) if r["model"] and Path(r["model"]).parent == job.resolve()]
     # the job's own evaluation (1 episode) is not replaced by the one with more episodes but another controller
     controllers = [(r["waypoint_ensemble"], r["waypoint_ensemble_decay"], r["episodes"]) for r in rows]

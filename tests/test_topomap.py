@@ -447,7 +447,7 @@ def test_feature_localisation_reads_the_policy_s_own_tokens_in_frames() -> None:
     and that node is found; the gap is in frames, the median traversal edge's gap being its length (4 frames)."""
     from vint_adapt.inference import ViNTPolicy
     from vint_adapt.navigation.belief import BeliefLocalizer
-    from vint_adapt.navigation.feature_distance import FeatureLocalizer, traversal_scale, unit_rows
+    from vint_adapt.navigation.feature_distance import FeatureLocalizer, traversal_scale
     from vint_adapt.navigation.localize import Localizer
 
     model = _responsive_vint()
@@ -456,7 +456,7 @@ def test_feature_localisation_reads_the_policy_s_own_tokens_in_frames() -> None:
     stepper = ViNTPolicy(model)
     features = FeatureLocalizer(Localizer(stepper.model, topomap, radius=3), stepper.model.encode_frames, batch_size=7)
     with torch.no_grad():
-        tokens = unit_rows(stepper.model.encode_frames(features.node_images))
+        tokens = torch.nn.functional.normalize(stepper.model.encode_frames(features.node_images), dim=1)
     torch.testing.assert_close(features.node_tokens, tokens, rtol=1e-4, atol=1e-5)  # batched as one
     source, target = np.arange(len(topomap) - 1), np.arange(1, len(topomap))
     gaps = 1.0 - (tokens[source] * tokens[target]).sum(dim=1).numpy()

@@ -26,6 +26,7 @@ from typing import Any, Callable
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 
 from vint_adapt.navigation.localize import Localizer
 from vint_adapt.navigation.topomap import TRAVERSAL
@@ -40,7 +41,7 @@ class FeatureLocalizer(Localizer):
         self.encode = encode
         with torch.no_grad():
             tokens = [encode(self.node_images[i:i + batch_size]) for i in range(0, len(self.node_images), batch_size)]
-        self.node_tokens = unit_rows(torch.cat(tokens).float()) if tokens else torch.zeros(0, 1)
+        self.node_tokens = F.normalize(torch.cat(tokens).float(), dim=1) if tokens else torch.zeros(0, 1)
         self.frames_per_gap = traversal_scale(self.topomap.edges, self.node_tokens)
 
     def score(self, context: Any, nodes: np.ndarray) -> tuple[np.ndarray, None]:
@@ -52,26 +53,25 @@ class FeatureLocalizer(Localizer):
         else:
             with torch.no_grad():
                 current = self.encode(context[:, -3:])[0]
-        similarity = self.node_tokens[torch.as_tensor(nodes)] @ unit_rows(current.float()[None])[0]
-        return (self.frames_per_gap * (1.0 - similarity)).double().numpy(), None
+        return self._frames_from(current, self.node_tokens[torch.as_tensor(nodes)]), None
 
     def distances_from_nodes(self, goal: torch.Tensor) -> np.ndarray:
         """The feature gap in frames from every node to a uint8 goal image ``[1, 3, H, W]``."""
         from vint_adapt.data.transforms import normalize_frames
 
         with torch.no_grad():
-            token = unit_rows(self.encode(normalize_frames(goal)).float())[0]
-        return (self.frames_per_gap * (1.0 - self.node_tokens @ token)).double().numpy()
+            token = self.encode(normalize_frames(goal))[0]
+        return self._frames_from(token, self.node_tokens)
 
-
-def unit_rows(x: torch.Tensor) -> torch.Tensor:
-    """``x`` ``[N, D]`` with each row scaled to unit length (a zero row stays zero)."""
-    return x / x.norm(dim=1, keepdim=True).clamp_min(1e-12)
+    def _frames_from(self, token: torch.Tensor, node_tokens: torch.Tensor) -> np.ndarray:
+        """The gap in frames between one token ``[D]`` and unit node tokens ``[N, D]``."""
+        similarity = node_tokens @ F.normalize(token.float(), dim=0)
+        return (self.frames_per_gap * (1.0 - similarity)).double().numpy()
 
 
 def traversal_scale(edges: np.ndarray, tokens: torch.Tensor) -> float:
     """Frames per unit of ``1 - cosine similarity``: the median traversal edge's length in frames over the median
-    gap between the unit ``tokens`` it joins; 1.0 for a map without traversal edges (or identical tokens)."""
+    gap between the unit-length ``tokens`` it joins; 1.0 for a map without traversal edges (or identical tokens)."""
     along = [(int(s), int(t), float(w)) for s, t, w, kind in edges if kind == TRAVERSAL]
     if not along:
         return 1.0

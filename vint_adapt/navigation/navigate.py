@@ -198,18 +198,14 @@ class NavigationPolicy(ImageGoalDriver):
         if GraphLocalizer.pixels in (self.localize_with, self.goal_localize_with):
             scorers[GraphLocalizer.pixels] = self.localizer.scored_by(PixelDistance(context_size=self.context - 1))
         if GraphLocalizer.features in (self.localize_with, self.goal_localize_with):
-            scorers[GraphLocalizer.features] = FeatureLocalizer(self.localizer, self._encode_frames)
+            # the tokens of the model the policy steps (the stepper's inference copy: those its context holds)
+            scorers[GraphLocalizer.features] = FeatureLocalizer(self.localizer, self.scorer.encode_frames)
         self.node_scorer = scorers.get(self.localize_with, self.localizer)
         self.goal_scorer = scorers.get(self.goal_localize_with, self.localizer)
         self.tracker = tracking_localizer(self.node_scorer, self.tracking, self.node_every, **self.belief_options)
         if self.localize_with == GraphLocalizer.pixels:  # the head says how far the picked node is
             self.tracker = PixelLocalizer(self.tracker, self.localizer)
         self.pose_localizer = PoseLocalizer(self.localizer, self.metres_per_frame)
-
-    def _encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
-        """Observation tokens ``[N, D]`` of normalised frames ``[N, 3, H, W]``, by the model the policy steps (the
-        stepper's inference copy when there is one: the tokens its context holds)."""
-        return self.scorer.encode_frames(frames)
 
     def _goal_node_from_image(self) -> int:
         """The node the distance head (the pixels, with ``goal_localize=pixels``) finds nearest before the goal
