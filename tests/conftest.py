@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -83,6 +84,23 @@ def no_mha_fastpath():
 def workspace(tmp_path_factory) -> Path:
     """A working directory whose .cache holds the tiny datasets shared by the CLI tests."""
     return tmp_path_factory.mktemp("ws")
+
+
+# What the session fixtures keep in the workspace for every test module: the tiny datasets and tiny_backbone's run
+SESSION_WORKSPACE_ENTRIES = {".cache", "pretrain_run"}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def tidy_workspace(workspace: Path):
+    """Remove the runs a test module wrote into the shared workspace once the module is done.
+
+    Each tiny run keeps ViNT-sized checkpoints (~0.3 GB); kept for the whole session they filled CI's disk.
+    Modules never read each other's runs (pytest-xdist's loadfile may put them on different workers)."""
+    before = set(os.listdir(workspace))
+    yield
+    for name in set(os.listdir(workspace)) - before - SESSION_WORKSPACE_ENTRIES:
+        path = workspace / name
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
 
 
 @pytest.fixture(scope="session")
