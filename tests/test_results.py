@@ -246,6 +246,25 @@ def test_an_evaluation_with_temporal_ensembling_is_a_row_of_its_own(sweep: Path,
     assert sorted(controllers, key=str) == [(1, None, 1), (5, 0.7, 2)]
 
 
+def test_an_evaluation_with_other_controller_settings_is_a_row_of_its_own(sweep: Path, workspace: Path,
+                                                                           tmp_path: Path) -> None:
+    paced = tmp_path / "eval_waypoint_speed"
+    job = _evaluate_first_job_again(sweep, workspace, paced, "+eval_probe=waypoint_speed", "eval.lookahead_min=2.5")
+    rows = [r for r in collect_rows([sweep, paced]) if r["model"] and Path(r["model"]).parent == job.resolve()]
+    controllers = sorted(((r["controller"], r["episodes"]) for r in rows), key=str)
+    assert controllers == [("lookahead_min=2.5, speed_from_waypoints=True", 2), (None, 1)]
+
+
+def test_controller_changes_name_only_the_settings_off_their_defaults() -> None:
+    from vint_adapt.results import controller_changes
+
+    assert controller_changes({"config.eval.lookahead_min": 3.0, "config.eval.speed_from_waypoints": False}) is None
+    assert controller_changes({}) is None  # an evaluation made before the settings existed: the defaults
+    record = {"config.eval.max_lateral_accel": 1.5, "config.eval.waypoint_ensemble": 5,
+              "config.eval.waypoint_ensemble_decay": 0.7}  # the ensembling has columns of its own
+    assert controller_changes(record) == "max_lateral_accel=1.5"
+
+
 def test_rows_name_the_goal_window_their_models_trained_on(sweep: Path, tmp_path: Path) -> None:
     from vint_adapt.results import goal_window
 

@@ -58,8 +58,8 @@ COLUMNS = (
     "job_dir", "model", "method", "family", "kind", "task", "goal", "adapter", "init", "backbone", "freeze",
     "lora", "lr", "adapter_lr", "adapter_only_steps", *DATA_OPTIONS, *DATA_SETTINGS, "train_env", "data_hours",
     "data_fraction", "pool_hours", "train_hours", "train_trajectories", "seed", "eval_town", "camera", "goal_pace",
-    "goal_lead_s", "goal_window_s", "command_rule", "waypoint_ensemble", "waypoint_ensemble_decay", "episodes",
-    "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
+    "goal_lead_s", "goal_window_s", "command_rule", "waypoint_ensemble", "waypoint_ensemble_decay", "controller",
+    "episodes", "success", "in_lane", "collision_rate", "offroad_rate", "timeout_rate", "arrival_rate", "progress",
     "centre_in_lane", "lane_kept_rate", *STEADY_AGGREGATES,
     *LANE_KEYS, "val_total_loss", *DISTANCE_KEYS, "train_seconds", "global_steps", "trainable_params",
     "total_params",
@@ -246,8 +246,24 @@ def record_row(job: Path, record: dict[str, Any]) -> dict[str, Any]:
            "waypoint_ensemble": ensemble,
            "waypoint_ensemble_decay": record.get("config.eval.waypoint_ensemble_decay")
            if (ensemble or 1) > 1 else None,
+           "controller": controller_changes(record) if evaluated else None,
            **{key: record.get(f"eval.{key}") for key in EVAL_METRICS}}
     return {key: row.get(key) for key in COLUMNS}
+
+
+def controller_changes(record: dict[str, Any]) -> str | None:
+    """The evaluation's controller settings other than their defaults, ``"name=value, ..."`` (None: all defaults).
+
+    The temporal ensembling has columns of its own and is left out; settings a record does not hold (evaluations
+    made before them) count as their defaults."""
+    from dataclasses import fields
+
+    from vint_adapt.evaluation.controller import ControllerConfig
+
+    changed = [f"{f.name}={record[f'config.eval.{f.name}']}" for f in fields(ControllerConfig)
+               if not f.name.startswith("waypoint_ensemble") and f"config.eval.{f.name}" in record
+               and record[f"config.eval.{f.name}"] != f.default]
+    return ", ".join(changed) or None
 
 
 def job_row(job: Path) -> dict[str, Any] | None:
@@ -456,8 +472,8 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
 
     A ``task=evaluate`` job of a trained checkpoint (e.g. a re-evaluation with more episodes) takes the
     training job's row; when the same model was evaluated in the same town and domain (camera, goal pace, lead)
-    with the same controller (its temporal ensembling) more than once, the evaluation with the most episodes is
-    kept.
+    with the same controller (its temporal ensembling and other settings, ``controller``) more than once, the
+    evaluation with the most episodes is kept.
     """
     roots = [Path(root) for root in roots]
     tables, folders = [r for r in roots if r.suffix == ".csv"], [r for r in roots if r.suffix != ".csv"]
@@ -471,7 +487,7 @@ def collect_rows(roots: Iterable[str | Path]) -> list[dict[str, Any]]:
     for index, row in enumerate(rows):
         key = (_model_key(row["model"]), row["eval_town"], row.get("camera"), row.get("goal_pace"),
                row.get("goal_lead_s"), row.get("waypoint_ensemble") or 1, row.get("waypoint_ensemble_decay"),
-               ) if row.get("model") and row.get("kind") == "train" else ("row", index)
+               row.get("controller") or None) if row.get("model") and row.get("kind") == "train" else ("row", index)
         if key not in best:
             order.append(key)
             best[key] = row
