@@ -342,3 +342,15 @@ bash results/session34/test_ensemble.sh
 # filter with 8 / 4 candidates or every 2nd step, for speed (val)
 bash results/session34/nav_val_features.sh
 bash results/session30/nav_table.sh results/table_session34_nav.csv "outputs/s34/nav_val/*"
+
+# session 35 (issue 18): the study on the shipped vint_source240 at 1 / 2 / 16 target trajectories (images, GPS,
+# routing; 4 are session 33's), scratch GPS at 1, ViNT-FE and LoRA image rows, seed-major; then the study table
+"$PY" -m vint_adapt -m +experiment=s35_test_source240_gps_points
+"$PY" -m vint_adapt -m +experiment=s35_test_source240_image_points
+"$PY" -m vint_adapt -m +experiment=s35_test_source240_routing_points
+"$PY" -m vint_adapt -m +experiment=s35_test_scratch_gps_1traj
+"$PY" -m vint_adapt -m +experiment=s35_test_source240_fe_lora
+"$PY" -m vint_adapt.results outputs/s35/test --out results/table_session35.csv
+bash results/session26/shipped_study.sh
+# in-lane diagnostics on val (a two-seed weight soup, waypoint speed, the oracle and the autopilot)
+bash results/session35/val_probes.sh
