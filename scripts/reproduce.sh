@@ -352,5 +352,9 @@ bash results/session30/nav_table.sh results/table_session34_nav.csv "outputs/s34
 "$PY" -m vint_adapt -m +experiment=s35_test_source240_fe_lora
 "$PY" -m vint_adapt.results outputs/s35/test --out results/table_session35.csv
 bash results/session26/shipped_study.sh
-# in-lane diagnostics on val (a two-seed weight soup, waypoint speed, the oracle and the autopilot)
+# in-lane on val: 300 fine-tuning steps instead of 800 (images), then the diagnostics (a two-seed weight soup,
+# waypoint speed, the oracle and the autopilot) and the val table; the 300-step image rows once on test
+bash results/session35/val_steps.sh
 bash results/session35/val_probes.sh
+"$PY" -m vint_adapt -m +experiment=s35_test_source240_image_steps300
+"$PY" -m vint_adapt.results outputs/s35/test --out results/table_session35.csv

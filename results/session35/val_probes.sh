@@ -35,5 +35,5 @@ run soup_image_s01 checkpoint=outputs/s35/soup_image_val_s01/model.pt eval.goal_
 run wpspeed_image_s0 checkpoint=${IN}0/model.pt eval.goal_horizon_s=0.75 +eval_probe=waypoint_speed
 run oracle policy=oracle
 run autopilot policy=autopilot
-"$PY" -m vint_adapt.results $OUT/soup_image_s01 $OUT/wpspeed_image_s0 $OUT/oracle $OUT/autopilot \
-  --out results/table_session35_val.csv
+# the session's val table, with results/session35/val_steps.sh's rows
+"$PY" -m vint_adapt.results $OUT --out results/table_session35_val.csv
