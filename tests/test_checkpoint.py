@@ -175,3 +175,18 @@ def test_own_format_is_weights_only_and_rebuilds(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match="format tag"):
         torch.save({"state_dict": {}}, tmp_path / "untagged.pt")
         load_checkpoint(tmp_path / "untagged.pt")
+
+
+def test_average_checkpoints_writes_the_mean_weights_and_refuses_other_models(tmp_path: Path) -> None:
+    from vint_adapt.checkpoint import average_checkpoints
+
+    a = {"w": torch.tensor([1.0, 2.0]), "steps": torch.tensor(3)}
+    b = {"w": torch.tensor([3.0, 6.0]), "steps": torch.tensor(5)}
+    save_checkpoint(tmp_path / "a.pt", a, task="image_finetune")
+    save_checkpoint(tmp_path / "b.pt", b, task="other")
+    out = load_checkpoint(average_checkpoints(tmp_path / "soup.pt", [tmp_path / "a.pt", tmp_path / "b.pt"]))
+    torch.testing.assert_close(out["state_dict"]["w"], torch.tensor([2.0, 4.0]))
+    assert int(out["state_dict"]["steps"]) == 3 and out["task"] == "image_finetune"  # the first file's
+    save_checkpoint(tmp_path / "c.pt", {"v": torch.zeros(2)})
+    with pytest.raises(CheckpointError, match="names differ"):
+        average_checkpoints(tmp_path / "bad.pt", [tmp_path / "a.pt", tmp_path / "c.pt"])

@@ -229,6 +229,21 @@ def save_checkpoint(path: str | os.PathLike, state_dict: Mapping[str, torch.Tens
     return path
 
 
+def average_checkpoints(out: str | os.PathLike, paths: list[str | os.PathLike]) -> Path:
+    """Write the mean of vint_adapt checkpoints' floating-point weights (a weight "soup"; BatchNorm statistics
+    averaged too) to ``out``, with the first file's metadata and its other tensors (e.g. BN step counters)."""
+    models = [load_checkpoint(path) for path in paths]
+    if not models:
+        raise CheckpointError("average_checkpoints needs at least one checkpoint")
+    first = models[0]["state_dict"]
+    for path, model in zip(paths[1:], models[1:]):
+        if set(model["state_dict"]) != set(first):
+            raise CheckpointError(f"{path}: its weights' names differ from {paths[0]}'s; only the same model averages")
+    mean = {k: (sum(m["state_dict"][k].float() for m in models) / len(models)).to(v.dtype) if v.is_floating_point()
+            else v for k, v in first.items()}
+    return save_checkpoint(out, mean, **{k: v for k, v in models[0].items() if k not in ("format", "state_dict")})
+
+
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
     """Read a vint_adapt checkpoint (weights-only load; nothing executed). Returns the whole payload."""
     path = Path(path)

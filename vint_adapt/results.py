@@ -260,10 +260,9 @@ def controller_changes(record: dict[str, Any]) -> str | None:
 
     from vint_adapt.evaluation.controller import ControllerConfig
 
-    changed = [f"{f.name}={record[f'config.eval.{f.name}']}" for f in fields(ControllerConfig)
-               if not f.name.startswith("waypoint_ensemble") and f"config.eval.{f.name}" in record
-               and record[f"config.eval.{f.name}"] != f.default]
-    return ", ".join(changed) or None
+    settings = {f.name: (record.get(f"config.eval.{f.name}", f.default), f.default) for f in fields(ControllerConfig)
+                if not f.name.startswith("waypoint_ensemble")}
+    return ", ".join(f"{name}={value}" for name, (value, default) in settings.items() if value != default) or None
 
 
 def job_row(job: Path) -> dict[str, Any] | None:

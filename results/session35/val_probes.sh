@@ -12,20 +12,9 @@ PY=${VINT_ADAPT_PY:-python}
 export SDL_VIDEODRIVER=offscreen
 IN=outputs/s32/val/towns240_image_finetune_act1-4_shift0.5_tau0.3_h0.06_s
 OUT=outputs/s35/val
-if [[ ! -f outputs/s35/soup_image_val_s01/model.pt ]]; then
-  "$PY" - "outputs/s35/soup_image_val_s01/model.pt" "${IN}0/model.pt" "${IN}1/model.pt" <<'PY'
-import sys
-
-from vint_adapt.checkpoint import load_checkpoint, save_checkpoint
-
-out, *paths = sys.argv[1:]
-models = [load_checkpoint(path) for path in paths]
-first = models[0]
-mean = {k: (sum(m["state_dict"][k].float() for m in models) / len(models)).to(v.dtype) if v.is_floating_point()
-        else v for k, v in first["state_dict"].items()}
-save_checkpoint(out, mean, **{k: v for k, v in first.items() if k not in ("format", "state_dict")})
-PY
-fi
+[[ -f outputs/s35/soup_image_val_s01/model.pt ]] || "$PY" -c 'import sys
+from vint_adapt.checkpoint import average_checkpoints
+average_checkpoints(sys.argv[1], sys.argv[2:])' outputs/s35/soup_image_val_s01/model.pt "${IN}0/model.pt" "${IN}1/model.pt"
 run() {  # <out name> <overrides...>
   local out=$OUT/$1; shift
   [[ -f $out/summary.json ]] || "$PY" -m vint_adapt task=evaluate env=val eval.episodes=50 "$@" logger.wandb=false \
